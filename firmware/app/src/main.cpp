@@ -1,0 +1,18 @@
+// stereoweighd: the appliance daemon and its offline subcommands.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "version_cmd.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"stereoweighd — stereo-vision weigher"};
+  app.require_subcommand(0, 1);
+  bool version = false;
+  app.add_flag("--version", version, "print version, git hash, build type and SIMD target");
+  CLI11_PARSE(app, argc, argv);
+  if (version || app.get_subcommands().empty()) {
+    sw::app::print_version(std::cout);
+    return 0;
+  }
+  return 0;
+}

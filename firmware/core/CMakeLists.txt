@@ -1,0 +1,18 @@
+# sw_core: the measuring science. No hardware, no threads of its own, no
+# header of hal or app. Everything here can be fed from files in a test.
+add_library(sw_core STATIC
+  src/image/pfm.cpp
+  src/image/png_io.cpp
+  src/simd/targets.cpp
+  src/stereo/census.cpp
+  src/stereo/census_scalar.cpp
+)
+target_include_directories(sw_core
+  PUBLIC include
+  PRIVATE src)   # HWY_TARGET_INCLUDE paths are relative to src/
+target_link_libraries(sw_core
+  PUBLIC opencv_core opencv_imgproc Eigen3::Eigen
+  PRIVATE PkgConfig::HWY PNG::PNG sw_warnings)
+# Every attainable target, EMU128 included, so the tests can hold each
+# compiled kernel against its scalar twin on every path a CPU might take.
+target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE)

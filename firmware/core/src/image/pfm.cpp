@@ -1,0 +1,47 @@
+#include "sw/core/image/pfm.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "sw/core/image/error.hpp"
+
+namespace sw::core {
+
+static_assert(std::endian::native == std::endian::little, "PFM writer assumes a little-endian host");
+
+void write_pfm(const std::string& path, const Disparity& disp) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(ErrorCode::kIo, "cannot open " + path + " for writing");
+  out << "Pf\n" << disp.width() << ' ' << disp.height() << "\n-1\n";
+  for (int y = disp.height() - 1; y >= 0; --y) {
+    out.write(reinterpret_cast<const char*>(disp.row(y)),
+              static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(disp.width())));
+  }
+  if (!out) throw Error(ErrorCode::kIo, "write failed: " + path);
+}
+
+Disparity read_pfm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCode::kIo, "cannot open " + path);
+  std::string magic;
+  int w = 0, h = 0;
+  double scale = 0;
+  in >> magic >> w >> h >> scale;
+  if (!in || magic != "Pf") throw Error(ErrorCode::kFormat, path + ": not a one-channel PFM (expected 'Pf')");
+  if (w <= 0 || h <= 0 || w > 65536 || h > 65536) throw Error(ErrorCode::kFormat, path + ": bad PFM size");
+  if (scale >= 0) throw Error(ErrorCode::kFormat, path + ": big-endian PFM is not supported");
+  in.get();  // the single whitespace byte after the scale
+  Disparity disp(w, h);
+  for (int y = h - 1; y >= 0; --y) {
+    in.read(reinterpret_cast<char*>(disp.row(y)), static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(w)));
+    if (!in) throw Error(ErrorCode::kFormat, path + ": truncated PFM data");
+  }
+  return disp;
+}
+
+}  // namespace sw::core

@@ -1,0 +1,34 @@
+include(GoogleTest)
+
+# C++ unit tests: one binary, every case registered with ctest (label unit).
+add_executable(sw_unit_tests
+  unit/test_census.cpp
+  unit/test_pfm_png.cpp
+  unit/test_simd_target.cpp
+  unit/test_clock.cpp
+)
+target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal GTest::gtest GTest::gtest_main sw_warnings)
+target_compile_definitions(sw_unit_tests PRIVATE SW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# PRE_TEST: list the cases when ctest runs (under qemu for aarch64), not at
+# build time, so building never needs the emulator.
+gtest_discover_tests(sw_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
+
+# The binary reports its architecture and the SIMD target picked at run time.
+# Under qemu-aarch64 -cpu cortex-a76 that must be NEON: the path the box runs.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
+  set(sw_expect_arch "arch: aarch64\nsimd: NEON\n")
+else()
+  set(sw_expect_arch "arch: x86_64\nsimd: (AVX3_DL|AVX3|AVX2|SSE4|SSSE3)\n")
+endif()
+add_test(NAME version_reports_arch_and_simd COMMAND stereoweighd --version)
+set_tests_properties(version_reports_arch_and_simd PROPERTIES
+  PASS_REGULAR_EXPRESSION "${sw_expect_arch}" LABELS "unit;cli")
+
+# qemu's default "max" CPU has SVE2: run the kernel tests there too, so the
+# SVE targets Highway compiles are held against the scalar twins as well
+# (the box itself runs NEON, tested above with -cpu cortex-a76).
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
+  add_test(NAME kernels_on_qemu_max_cpu
+           COMMAND qemu-aarch64 -cpu max $<TARGET_FILE:sw_unit_tests> --gtest_filter=Census.*:SimdTarget.*)
+  set_tests_properties(kernels_on_qemu_max_cpu PROPERTIES LABELS unit)
+endif()

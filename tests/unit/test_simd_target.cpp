@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#if defined(__aarch64__)
+#include <asm/hwcap.h>
+#include <sys/auxv.h>
+#endif
+
+#include "sw/core/simd/targets.hpp"
+
+namespace sw::core::simd {
+namespace {
+
+// What the dispatcher should pick, derived from the CPU's own feature bits
+// (cpuid on x86, the kernel's HWCAP on aarch64), not from Highway.
+std::string expected_target() {
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq")) {
+    if (__builtin_cpu_supports("avx512vnni") && __builtin_cpu_supports("avx512vbmi2") &&
+        __builtin_cpu_supports("avx512bitalg") && __builtin_cpu_supports("avx512vpopcntdq"))
+      return "AVX3_DL|AVX3";  // AVX3_DL is compiled in only on request
+    return "AVX3";
+  }
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma")) return "AVX2";
+  if (__builtin_cpu_supports("sse4.2")) return "SSE4";
+  return "SSSE3";
+#elif defined(__aarch64__)
+  const unsigned long hw2 = getauxval(AT_HWCAP2);
+  const unsigned long hw = getauxval(AT_HWCAP);
+  if (hw2 & HWCAP2_SVE2) return "SVE2";
+  if (hw & HWCAP_SVE) return "SVE";
+  return "NEON";
+#else
+  return "EMU128";
+#endif
+}
+
+TEST(SimdTarget, DispatcherPicksTheBestTargetOfThisCpu) {
+  const std::string want = expected_target();
+  const std::string got = active_target();
+  EXPECT_NE(want.find(got), std::string::npos) << "expected " << want << ", dispatcher picked " << got;
+  std::cout << "[ simd     ] active target: " << got << "\n";
+}
+
+TEST(SimdTarget, ScopedTargetForcesEachRunnableTarget) {
+  for (auto t : runnable_targets()) {
+    ScopedTarget force(t);
+    EXPECT_EQ(active_target(), target_name(t));
+  }
+}
+
+}  // namespace
+}  // namespace sw::core::simd
