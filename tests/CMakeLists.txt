@@ -3,6 +3,7 @@ include(GoogleTest)
 # C++ unit tests: one binary, every case registered with ctest (label unit).
 add_executable(sw_unit_tests
   unit/test_census.cpp
+  unit/test_kernels.cpp
   unit/test_pfm_png.cpp
   unit/test_simd_target.cpp
   unit/test_clock.cpp

@@ -1,7 +1,14 @@
 # stereoweighd: wires core and hal; owns time, threads and state.
-add_executable(stereoweighd
-  src/main.cpp
+# Everything but main() is a library, so tests can use the same pieces.
+find_package(Threads REQUIRED)
+add_library(sw_app STATIC
+  src/disparity_cmd.cpp
+  src/thread_pool.cpp
   src/version_cmd.cpp
 )
-target_link_libraries(stereoweighd PRIVATE sw_core sw_hal sw_version CLI11::CLI11 sw_warnings)
+target_include_directories(sw_app PUBLIC src)
+target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_version CLI11::CLI11 Threads::Threads PRIVATE sw_warnings)
+
+add_executable(stereoweighd src/main.cpp)
+target_link_libraries(stereoweighd PRIVATE sw_app sw_warnings)
 install(TARGETS stereoweighd RUNTIME DESTINATION bin)

@@ -6,6 +6,13 @@ add_library(sw_core STATIC
   src/simd/targets.cpp
   src/stereo/census.cpp
   src/stereo/census_scalar.cpp
+  src/stereo/kernels.cpp
+  src/stereo/kernels_scalar.cpp
+  src/stereo/matcher.cpp
+  src/stereo/postprocess.cpp
+  src/stereo/refine.cpp
+  src/stereo/sgm.cpp
+  src/stereo/windows.cpp
 )
 target_include_directories(sw_core
   PUBLIC include

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "disparity_cmd.hpp"
 #include "version_cmd.hpp"
 
 int main(int argc, char** argv) {
@@ -9,10 +10,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   bool version = false;
   app.add_flag("--version", version, "print version, git hash, build type and SIMD target");
+  int exit_code = 0;
+  sw::app::add_disparity_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   if (version || app.get_subcommands().empty()) {
     sw::app::print_version(std::cout);
     return 0;
   }
-  return 0;
+  return exit_code;
 }

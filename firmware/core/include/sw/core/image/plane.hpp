@@ -12,6 +12,8 @@
 #include <new>
 #include <span>
 
+#include "sw/core/util/large_buffer.hpp"
+
 namespace sw::core {
 
 inline constexpr std::size_t kRowAlignBytes = 64;
@@ -29,17 +31,17 @@ class Plane {
     const std::size_t padded = (row_bytes + kRowAlignBytes - 1) / kRowAlignBytes * kRowAlignBytes;
     stride_ = padded / sizeof(T);
     const std::size_t bytes = padded * static_cast<std::size_t>(height) + kRowAlignBytes;
-    data_.reset(static_cast<T*>(::operator new[](bytes, std::align_val_t{kRowAlignBytes})));
-    std::memset(static_cast<void*>(data_.get()), 0, bytes);
+    data_ = LargeBuffer<std::uint8_t>(bytes);
+    std::memset(static_cast<void*>(data_.data()), 0, bytes);
   }
 
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
   [[nodiscard]] std::size_t stride() const { return stride_; }  // in elements
-  [[nodiscard]] bool empty() const { return data_ == nullptr; }
+  [[nodiscard]] bool empty() const { return data_.data() == nullptr; }
 
-  T* row(int y) { return data_.get() + static_cast<std::size_t>(y) * stride_; }
-  const T* row(int y) const { return data_.get() + static_cast<std::size_t>(y) * stride_; }
+  T* row(int y) { return base() + static_cast<std::size_t>(y) * stride_; }
+  const T* row(int y) const { return base() + static_cast<std::size_t>(y) * stride_; }
   T& at(int x, int y) { return row(y)[x]; }
   const T& at(int x, int y) const { return row(y)[x]; }
 
@@ -51,13 +53,12 @@ class Plane {
   }
 
  private:
-  struct AlignedDelete {
-    void operator()(T* p) const { ::operator delete[](p, std::align_val_t{kRowAlignBytes}); }
-  };
+  T* base() { return reinterpret_cast<T*>(data_.data()); }
+  const T* base() const { return reinterpret_cast<const T*>(data_.data()); }
   int width_ = 0;
   int height_ = 0;
   std::size_t stride_ = 0;
-  std::unique_ptr<T, AlignedDelete> data_;
+  LargeBuffer<std::uint8_t> data_;  // 64-byte aligned (2 MB for large planes)
 };
 
 using Gray8 = Plane<std::uint8_t>;

@@ -1,0 +1,43 @@
+#pragma once
+// Semi-global matching (Hirschmueller 2008) on per-pixel disparity windows:
+// census Hamming cost, 8 (or 4) aggregation paths, winner-take-all with a
+// uniqueness test, a sub-pixel fit on the aggregated costs, and a
+// left-right check against the right-view winners read from the same sums.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sw/core/image/plane.hpp"
+#include "sw/core/stereo/census.hpp"
+#include "sw/core/stereo/windows.hpp"
+#include "sw/core/util/executor.hpp"
+
+namespace sw::core {
+
+enum class SubpixelFit { kNone, kParabola, kSymmetricV };
+
+struct SgmParams {
+  CensusWindow census = CensusWindow::k5x5;
+  int paths = 8;             // 8, or 4 (horizontal and vertical only)
+  int p1 = 7;                // penalty of a one-disparity step
+  int p2 = 86;               // penalty of a larger jump (before adaptation)
+  bool adaptive_p2 = true;   // P2 / (1 + |dI| / p2_gradient): jumps are cheaper across intensity edges
+  int p2_gradient = 16;
+  int uniqueness = 5;        // percent the second best (outside +-1) must exceed the best by
+  int lr_tolerance = 1;      // |d_left - d_right| allowed, pixels
+  SubpixelFit fit = SubpixelFit::kSymmetricV;
+};
+
+// Throws Error(kInvalidArgument) with the reason when a parameter is out of
+// range. In particular P2 is bounded so that 8 path sums cannot saturate
+// 16 bits: that keeps the result independent of the order paths are summed
+// in, hence of the thread count.
+void validate(const SgmParams& p);
+
+using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milliseconds
+
+// One pyramid level. Returns the left disparity (+inf where invalid).
+[[nodiscard]] Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& windows,
+                                  const SgmParams& params, Executor& ex, StageTimes* times = nullptr);
+
+}  // namespace sw::core

@@ -1,0 +1,46 @@
+#pragma once
+// Per-pixel disparity search windows: the heart of the hierarchy.
+//
+// Pixel p searches the disparities lo(p) .. lo(p) + 16*chunks(p) - 1; the
+// cost and sum volumes store exactly these, one after the other, so memory
+// follows the windows, never W x H x D. The coarsest pyramid level gives
+// every pixel the whole (scaled) range; finer levels derive each window from
+// the coarse estimates around the pixel's parent (windows_from_coarse).
+#include <cstdint>
+#include <vector>
+
+#include "sw/core/image/plane.hpp"
+
+namespace sw::core {
+
+struct DisparityWindows {
+  int width = 0, height = 0;
+  int min_disp = 0, max_disp = 0;  // the valid range at this level, inclusive
+  int max_width = 0;               // widest window, lanes (multiple of 16)
+  std::vector<std::int16_t> lo;        // per pixel, first disparity of its window
+  std::vector<std::uint8_t> chunks;    // per pixel, window width / 16
+  std::vector<std::uint32_t> offset;   // per pixel start in the volume; size W*H + 1
+
+  [[nodiscard]] std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
+  [[nodiscard]] int w(std::size_t i) const { return 16 * chunks[i]; }
+  [[nodiscard]] std::size_t total() const { return offset.back(); }
+};
+
+struct WindowParams {
+  int margin = 2;          // disparities added on both sides of the coarse min..max
+  int neighbourhood = 1;   // coarse radius whose estimates bound the window
+  int max_chunks = 4;      // widest window at a fine level: 64 disparities
+};
+
+// Every pixel gets [min_disp, max_disp] (rounded up to whole chunks).
+[[nodiscard]] DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp);
+
+// Fine-level windows from a coarse disparity map (half the size, values in
+// coarse pixels, +inf = invalid): [2*min - margin, 2*max + margin] over the
+// parent's neighbourhood; where the neighbourhood has no valid estimate the
+// search widens to max_chunks around the nearest estimates, or to the full
+// range if that fits.
+[[nodiscard]] DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp,
+                                                   int max_disp, const WindowParams& p);
+
+}  // namespace sw::core

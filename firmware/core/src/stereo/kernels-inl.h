@@ -1,0 +1,150 @@
+// Per-target bodies of the matcher's hot kernels (Highway "-inl.h" idiom:
+// included once per target by every translation unit that uses them, so the
+// sweep and selection loops inline them instead of dispatching per pixel).
+// What each computes is defined by its scalar twin in kernels_scalar.cpp.
+#if defined(SW_STEREO_KERNELS_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef SW_STEREO_KERNELS_INL_H_
+#undef SW_STEREO_KERNELS_INL_H_
+#else
+#define SW_STEREO_KERNELS_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include "stereo/kernels.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::kern::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// Windows are multiples of 16 lanes: never use more than 16 u16 lanes, so
+// AVX-512 does not read past a 16-lane window.
+using D16 = hn::CappedTag<std::uint16_t, kChunk>;
+using DI16 = hn::RebindToSigned<D16>;
+
+HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  const hn::CappedTag<std::uint32_t, kChunk> d32;
+  const hn::RebindToSigned<decltype(d32)> di32;
+  const hn::Rebind<std::uint16_t, decltype(d32)> d16;
+  const std::size_t N = hn::Lanes(d32);
+  const auto l0 = hn::Set(d32, left0);
+  const auto l1 = hn::Set(d32, left1);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0 + k), l0));
+    if (words == 2) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1 + k), l1)));
+    hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost + k);
+  }
+  // Lanes outside [min_disp, max_disp]: only at the ends of the range, few.
+  for (int k = 0; k < valid_begin && k < w; ++k) cost[k] = kCostOutside;
+  for (int k = valid_end < 0 ? 0 : valid_end; k < w; ++k) cost[k] = kCostOutside;
+}
+
+HWY_INLINE std::uint16_t PathStep(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
+                       std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate = true) {
+  const D16 d;
+  const std::size_t N = hn::Lanes(d);
+  const auto vp1 = hn::Set(d, p1);
+  const auto vminq = hn::Set(d, minq);
+  const auto jump = hn::SaturatedAdd(vminq, hn::Set(d, p2));
+  auto m = hn::Set(d, kInf);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    const auto same = hn::LoadU(d, prev + k);
+    const auto lower = hn::SaturatedAdd(hn::LoadU(d, prev + k - 1), vp1);
+    const auto upper = hn::SaturatedAdd(hn::LoadU(d, prev + k + 1), vp1);
+    const auto t = hn::Min(hn::Min(same, lower), hn::Min(upper, jump));
+    const auto l = hn::SaturatedAdd(hn::LoadU(d, cost + k), hn::Sub(t, vminq));
+    hn::StoreU(l, d, out + k);
+    hn::StoreU(accumulate ? hn::SaturatedAdd(hn::LoadU(d, sum + k), l) : l, d, sum + k);
+    m = hn::Min(m, l);
+  }
+  return hn::GetLane(hn::MinOfLanes(d, m));
+}
+
+HWY_INLINE std::uint16_t PathStart(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
+                                   bool accumulate = true) {
+  const D16 d;
+  const std::size_t N = hn::Lanes(d);
+  auto m = hn::Set(d, kInf);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    const auto c = hn::LoadU(d, cost + k);
+    hn::StoreU(c, d, out + k);
+    hn::StoreU(accumulate ? hn::SaturatedAdd(hn::LoadU(d, sum + k), c) : c, d, sum + k);
+    m = hn::Min(m, c);
+  }
+  return hn::GetLane(hn::MinOfLanes(d, m));
+}
+
+// Lane indices 0..15, loaded rather than built: Highway 1.0.3's Iota is a
+// scalar loop over the lanes, far too slow for a per-pixel kernel.
+alignas(64) static constexpr std::int16_t kLaneIndex[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+// Lane indices k, k+1, ... of the chunk starting at k.
+HWY_INLINE hn::Vec<DI16> LaneIndex(DI16 di, std::size_t k) {
+  return hn::Add(hn::Load(di, kLaneIndex), hn::Set(di, static_cast<std::int16_t>(k)));
+}
+
+// Sums of the chunk starting at k, +inf on lanes outside [lo, hi).
+template <class V>
+HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* a, const std::uint16_t* b, std::size_t k, int lo, int hi) {
+  const DI16 di;
+  auto s = hn::LoadU(d, a + k);
+  if (b) s = hn::Add(s, hn::LoadU(d, b + k));
+  const auto idx = LaneIndex(di, k);
+  // Highway 1.0.3 has no integer Ge/Le on x86: idx >= lo is idx > lo - 1.
+  const auto inside = hn::And(hn::Gt(idx, hn::Set(di, static_cast<std::int16_t>(lo - 1))),
+                              hn::Lt(idx, hn::Set(di, static_cast<std::int16_t>(hi))));
+  return hn::IfThenElse(hn::RebindMask(d, inside), s, hn::Set(d, kInf));
+}
+
+HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+  const D16 d;
+  using V = hn::Vec<D16>;
+  const std::size_t N = hn::Lanes(d);
+  auto m = hn::Set(d, kInf);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum<V>(d, a, b, k, begin, end));
+  Winner r{hn::GetLane(hn::MinOfLanes(d, m)), -1, kInf};
+  if (r.best == kInf) return r;  // nothing inside [begin, end) is finite
+  const auto vbest = hn::Set(d, r.best);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w) && r.index < 0; k += N) {
+    const intptr_t i = hn::FindFirstTrue(d, hn::Eq(MaskedSum<V>(d, a, b, k, begin, end), vbest));
+    if (i >= 0) r.index = static_cast<int>(k) + static_cast<int>(i);
+  }
+  // Second best: the same sums with best-1..best+1 masked out as well.
+  auto m2 = hn::Set(d, kInf);
+  const DI16 di;
+  const auto near_lo = hn::Set(di, static_cast<std::int16_t>(r.index - 2));  // exclusive bounds
+  const auto near_hi = hn::Set(di, static_cast<std::int16_t>(r.index + 2));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    const auto idx = LaneIndex(di, k);
+    const auto near = hn::And(hn::Gt(idx, near_lo), hn::Lt(idx, near_hi));
+    m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum<V>(d, a, b, k, begin, end)));
+  }
+  r.second = hn::GetLane(hn::MinOfLanes(d, m2));
+  return r;
+}
+
+// Right-view winners from the left-view sums: lane k of this pixel is right
+// pixel x - lo - k, stored reversed at j0 + k (see kernels.hpp). Keeps the
+// smaller sum (strictly) and its disparity lo + k.
+HWY_INLINE void RightMin(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
+                         std::uint16_t* best, std::uint16_t* disp) {
+  const D16 d;
+  using V = hn::Vec<D16>;
+  const std::size_t N = hn::Lanes(d);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    const auto s = MaskedSum<V>(d, a, b, k, begin, end);
+    const auto old = hn::LoadU(d, best + k);
+    const auto m = hn::Min(s, old);
+    const auto better = hn::Not(hn::Eq(m, old));  // s < old, without unsigned Lt (absent in 1.0.3)
+    hn::StoreU(m, d, best + k);
+    const DI16 di;
+    const auto dk = hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo) + k));
+    hn::StoreU(hn::IfThenElse(better, dk, hn::LoadU(d, disp + k)), d, disp + k);
+  }
+}
+
+}  // namespace sw::core::kern::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // SW_STEREO_KERNELS_INL_H_

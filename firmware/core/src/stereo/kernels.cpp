@@ -1,0 +1,41 @@
+// Dispatched entry points to the SIMD kernels of kernels-inl.h, for the tests
+// that hold each target against the scalar twins.
+#include "kernels.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "stereo/kernels.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include "stereo/kernels-inl.h"
+
+
+
+#if HWY_ONCE
+namespace sw::core::kern {
+HWY_EXPORT(CostWindow);
+HWY_EXPORT(PathStep);
+HWY_EXPORT(PathStart);
+HWY_EXPORT(SelectWinner);
+HWY_EXPORT(RightMin);
+
+void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                 int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  HWY_DYNAMIC_DISPATCH(CostWindow)(rrev0, rrev1, left0, left1, words, w, valid_begin, valid_end, cost);
+}
+std::uint16_t path_step(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
+                        std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate) {
+  return HWY_DYNAMIC_DISPATCH(PathStep)(cost, prev, minq, p1, p2, w, out, sum, accumulate);
+}
+std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate) {
+  return HWY_DYNAMIC_DISPATCH(PathStart)(cost, w, out, sum, accumulate);
+}
+Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+  return HWY_DYNAMIC_DISPATCH(SelectWinner)(a, b, w, begin, end);
+}
+void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
+               std::uint16_t* disp) {
+  HWY_DYNAMIC_DISPATCH(RightMin)(a, b, w, begin, end, lo, best, disp);
+}
+}  // namespace sw::core::kern
+#endif

@@ -1,0 +1,74 @@
+#pragma once
+// The hot kernels of the matcher, each with a SIMD version (Highway,
+// dispatched) and a scalar twin. The tests hold one against the other bit for
+// bit on random inputs, on every runnable target.
+//
+// Conventions shared by all kernels:
+// - a disparity window has width w = 16 * k lanes (k >= 1), of uint16 values;
+// - a path entry ("L" of one pixel on one path) is read through a pointer
+//   to its first value with +inf in the lanes around the values that a
+//   step reads (see sgm.cpp for the row layout that guarantees it).
+#include <cstddef>
+#include <cstdint>
+
+namespace sw::core::kern {
+
+inline constexpr std::uint16_t kInf = 0xFFFF;
+inline constexpr int kChunk = 16;  // window widths are multiples of this
+
+// +inf lanes in front of each path entry in a row buffer; an entry is read at
+// shifts s with -kEntryPad < s and s + w < w_q + kEntryPad without a copy.
+inline constexpr int kEntryPad = kChunk;
+
+// --- matching cost -----------------------------------------------------
+// cost[k] = popcount(left ^ rrev[k]) (+ the same for the second word), for
+// k in [0, w). rrev points at the right census codes of disparities lo..,
+// already reversed so that consecutive k are consecutive addresses.
+// `invalid_from`/`invalid_to`: lanes [0, invalid_to) and [invalid_from, w)
+// lie outside [min_disp, max_disp] and get kCostOutside instead.
+inline constexpr std::uint16_t kCostOutside = 1024;
+void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                 int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
+void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
+                        std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
+
+// --- one path step -----------------------------------------------------
+// L[d] = C[d] + min(Lq[d], Lq[d-1] + P1, Lq[d+1] + P1, minq + P2) - minq
+// with Lq read at `prev` (already offset by the window shift, so prev[0] is
+// the predecessor's value at this pixel's first disparity), saturating.
+// Writes L to `out`, adds it into `sum` (or stores it there when
+// !accumulate: the first path of a sweep), returns min_d L[d].
+std::uint16_t path_step(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
+                        std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate);
+std::uint16_t path_step_scalar(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq,
+                               std::uint16_t p1, std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum,
+                               bool accumulate);
+
+// Path start (no predecessor): L = C; adds into (or stores to) sum; returns min.
+std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate);
+std::uint16_t path_start_scalar(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
+                                bool accumulate);
+
+// --- winner take all ---------------------------------------------------
+// Over a + b (b may be null) on lanes [begin, end): the smallest sum, the
+// first lane holding it, and the smallest sum outside best-1..best+1
+// (kInf if none). a + b never exceeds 16 bits (bounded by the parameters).
+struct Winner {
+  std::uint16_t best;
+  int index;
+  std::uint16_t second;
+};
+Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end);
+Winner select_winner_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end);
+
+// Right-view winners: lane k of a left pixel with window start lo is right
+// pixel xr = x - lo - k. `best`/`disp` point at that pixel's lane 0 in arrays
+// indexed by j = W - 1 - xr (reversed, so lanes are consecutive). Where the
+// sum (a + b) on a lane in [begin, end) is strictly below best, best and
+// disp (= lo + k) are replaced.
+void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
+               std::uint16_t* disp);
+void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
+                      std::uint16_t* best, std::uint16_t* disp);
+
+}  // namespace sw::core::kern

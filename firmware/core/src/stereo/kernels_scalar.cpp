@@ -1,0 +1,79 @@
+// Scalar twins of the SIMD kernels: the definitions the kernels must meet.
+#include <algorithm>
+
+#include "kernels.hpp"
+
+namespace sw::core::kern {
+namespace {
+std::uint16_t sat_add(std::uint16_t a, std::uint16_t b) {
+  const unsigned s = unsigned{a} + unsigned{b};
+  return static_cast<std::uint16_t>(s > 0xFFFF ? 0xFFFF : s);
+}
+}  // namespace
+
+void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
+                        std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  for (int k = 0; k < w; ++k) {
+    int c = __builtin_popcount(left0 ^ rrev0[k]);
+    if (words == 2) c += __builtin_popcount(left1 ^ rrev1[k]);
+    cost[k] = (k < valid_begin || k >= valid_end) ? kCostOutside : static_cast<std::uint16_t>(c);
+  }
+}
+
+std::uint16_t path_step_scalar(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq,
+                               std::uint16_t p1, std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum,
+                               bool accumulate) {
+  const std::uint16_t jump = sat_add(minq, p2);
+  std::uint16_t m = kInf;
+  for (int k = 0; k < w; ++k) {
+    std::uint16_t t = std::min({prev[k], sat_add(prev[k - 1], p1), sat_add(prev[k + 1], p1), jump});
+    const std::uint16_t l = sat_add(cost[k], static_cast<std::uint16_t>(t - minq));
+    out[k] = l;
+    sum[k] = accumulate ? sat_add(sum[k], l) : l;
+    m = std::min(m, l);
+  }
+  return m;
+}
+
+std::uint16_t path_start_scalar(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
+                                bool accumulate) {
+  std::uint16_t m = kInf;
+  for (int k = 0; k < w; ++k) {
+    out[k] = cost[k];
+    sum[k] = accumulate ? sat_add(sum[k], cost[k]) : cost[k];
+    m = std::min(m, cost[k]);
+  }
+  return m;
+}
+
+Winner select_winner_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+  (void)w;
+  Winner r{kInf, -1, kInf};
+  for (int k = begin; k < end; ++k) {
+    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
+    if (s < r.best) {
+      r.best = s;
+      r.index = k;
+    }
+  }
+  for (int k = begin; k < end; ++k) {
+    if (k >= r.index - 1 && k <= r.index + 1) continue;
+    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
+    r.second = std::min(r.second, s);
+  }
+  return r;
+}
+
+void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
+                      std::uint16_t* best, std::uint16_t* disp) {
+  (void)w;
+  for (int k = begin; k < end; ++k) {
+    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
+    if (s < best[k]) {
+      best[k] = s;
+      disp[k] = static_cast<std::uint16_t>(lo + k);
+    }
+  }
+}
+
+}  // namespace sw::core::kern

@@ -1,0 +1,97 @@
+#include "sw/core/stereo/matcher.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "sw/core/image/error.hpp"
+#include "sw/core/stereo/postprocess.hpp"
+#include "sw/core/stereo/refine.hpp"
+
+namespace sw::core {
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+constexpr int kMinCoarseSize = 48;  // pixels: below this a level has too little context to match
+}  // namespace
+
+Gray8 downsample2(const Gray8& img) {
+  Gray8 out(img.width() / 2, img.height() / 2);
+  for (int y = 0; y < out.height(); ++y) {
+    const std::uint8_t* a = img.row(2 * y);
+    const std::uint8_t* b = img.row(2 * y + 1);
+    std::uint8_t* o = out.row(y);
+    for (int x = 0; x < out.width(); ++x)
+      o[x] = static_cast<std::uint8_t>((a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1] + 2) >> 2);
+  }
+  return out;
+}
+
+int auto_levels(int width, int height, int min_disp, int max_disp) {
+  (void)min_disp;
+  int l = 1;
+  while ((max_disp >> (l - 1)) > kAutoCoarseRange && (std::min(width, height) >> l) >= kMinCoarseSize) ++l;
+  return l;
+}
+
+MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p, Executor& ex) {
+  if (left.width() != right.width() || left.height() != right.height())
+    throw Error(ErrorCode::kSizeMismatch, "left and right images differ in size (" + std::to_string(left.width()) + "x" +
+                                              std::to_string(left.height()) + " vs " + std::to_string(right.width()) +
+                                              "x" + std::to_string(right.height()) + ")");
+  if (p.min_disp < 0 || p.max_disp <= p.min_disp || p.max_disp > 4095)
+    throw Error(ErrorCode::kInvalidArgument, "disparity range must satisfy 0 <= min < max <= 4095");
+  validate(p.sgm);
+  const int levels = p.levels > 0 ? p.levels : auto_levels(left.width(), left.height(), p.min_disp, p.max_disp);
+  if ((std::min(left.width(), left.height()) >> (levels - 1)) < 8)
+    throw Error(ErrorCode::kInvalidArgument, "too many pyramid levels for this image size");
+
+  MatchResult r;
+  auto t0 = Clock::now();
+  std::vector<Gray8> pl{}, pr{};
+  pl.reserve(static_cast<std::size_t>(levels));
+  pr.reserve(static_cast<std::size_t>(levels));
+  // Level 0 is full resolution; copies are avoided by pointing at the inputs.
+  std::vector<const Gray8*> L{&left}, R{&right};
+  for (int l = 1; l < levels; ++l) {
+    pl.push_back(downsample2(*L.back()));
+    pr.push_back(downsample2(*R.back()));
+    L.push_back(&pl.back());
+    R.push_back(&pr.back());
+  }
+  r.times.emplace_back("pyramid", ms_since(t0));
+
+  Disparity coarse;
+  for (int l = levels - 1; l >= 0; --l) {
+    const int W = L[static_cast<std::size_t>(l)]->width(), H = L[static_cast<std::size_t>(l)]->height();
+    const int lo = p.min_disp >> l;
+    const int hi = (p.max_disp + (1 << l) - 1) >> l;
+    t0 = Clock::now();
+    const DisparityWindows win = l == levels - 1 ? full_range_windows(W, H, lo, hi)
+                                                 : windows_from_coarse(coarse, W, H, lo, hi, p.windows);
+    const std::string tag = "L" + std::to_string(l) + ".";
+    r.times.emplace_back(tag + "windows", ms_since(t0));
+    r.levels.push_back({W, H, lo, hi, win.total(), static_cast<double>(win.total()) / (static_cast<double>(W) * H)});
+    StageTimes st;
+    Disparity d = sgm_match(*L[static_cast<std::size_t>(l)], *R[static_cast<std::size_t>(l)], win, p.sgm, ex, &st);
+    for (auto& [name, ms] : st) r.times.emplace_back(tag + name, ms);
+    t0 = Clock::now();
+    const int speckle = l == 0 ? p.speckle_size : p.coarse_speckle_size >> (2 * l);
+    if (speckle > 0)
+      (void)remove_speckles(d, speckle, std::max(1.0f, p.speckle_range / static_cast<float>(1 << l)));
+    r.times.emplace_back(tag + "speckle", ms_since(t0));
+    coarse = std::move(d);
+  }
+  if (p.refine) {
+    t0 = Clock::now();
+    refine_subpixel(left, right, coarse, p.refine_radius, p.refine_iterations, ex);
+    r.times.emplace_back("refine", ms_since(t0));
+  }
+  t0 = Clock::now();
+  (void)fill_small_holes(coarse, p.fill_max_area, &r.filled);
+  r.times.emplace_back("fill", ms_since(t0));
+  r.disp = std::move(coarse);
+  return r;
+}
+
+}  // namespace sw::core

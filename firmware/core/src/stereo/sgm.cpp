@@ -1,0 +1,234 @@
+// Semi-global matching on per-pixel windows. The sweep and the selection
+// loops are compiled once per SIMD target (Highway foreach_target) and
+// dispatched once per call, so the kernels of kernels-inl.h inline into them.
+#include "sw/core/stereo/sgm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "sgm_internal.hpp"
+#include "subpixel.hpp"
+#include "sw/core/image/error.hpp"
+#include "sw/core/util/large_buffer.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "stereo/sgm.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include "stereo/kernels-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::detail::HWY_NAMESPACE {
+namespace kn = sw::core::kern::HWY_NAMESPACE;
+using kern::kInf;
+
+// Winners of row y from the sums a (first sweep) + b (second), the
+// right-view winners from the same sums, and the left-right check.
+void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, const std::uint16_t* b,
+               std::vector<int>& dint, std::vector<std::uint16_t>& best_r, std::vector<std::uint16_t>& disp_r) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width;
+  const std::size_t row0 = win.offset[win.index(0, y)];
+  const float inf = std::numeric_limits<float>::infinity();
+  const auto uniq = static_cast<unsigned>(100 - c.p->uniqueness);
+  std::fill(best_r.begin(), best_r.end(), kInf);
+  std::fill(disp_r.begin(), disp_r.end(), kInf);
+  float* out = c.out->row(y);
+  for (int x = 0; x < W; ++x) {
+    const std::size_t i = win.index(x, y);
+    const int lo = win.lo[i], w = win.w(i);
+    int bg, en;
+    valid_lanes(win, x, lo, w, bg, en);
+    const std::uint16_t* sa = a + (win.offset[i] - row0);
+    const std::uint16_t* sb = b + (win.offset[i] - row0);
+    dint[static_cast<std::size_t>(x)] = -1;
+    out[x] = inf;
+    if (bg >= en) continue;
+    // reversed right-view arrays (j = W-1-xr), padded past xr < 0
+    const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
+    kn::RightMin(sa, sb, w, bg, en, lo, best_r.data() + j0, disp_r.data() + j0);
+    const kern::Winner wn = kn::SelectWinner(sa, sb, w, bg, en);
+    if (wn.index < 0) continue;
+    if (wn.second != kInf && 100u * wn.best > uniq * wn.second) continue;
+    const int k = wn.index;
+    float frac = 0.0f;
+    if (k - 1 >= bg && k + 1 < en)
+      frac = subpixel_offset(c.p->fit, sa[k - 1] + sb[k - 1], sa[k] + sb[k], sa[k + 1] + sb[k + 1]);
+    dint[static_cast<std::size_t>(x)] = lo + k;
+    out[x] = static_cast<float>(lo + k) + frac;
+  }
+  for (int x = 0; x < W; ++x) {
+    const int d = dint[static_cast<std::size_t>(x)];
+    if (d < 0) continue;
+    const int dr = disp_r[static_cast<std::size_t>(W - 1 - (x - d))];
+    if (dr == kInf || std::abs(dr - d) > c.p->lr_tolerance) out[x] = inf;
+  }
+}
+
+void Sweep(const SweepContext& c, int dir) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width, H = win.height, maxw = win.max_width;
+  const bool eight = c.p->paths == 8;
+  const int npaths = eight ? 4 : 2;
+  const Step* steps = eight ? kForward8.data() : kForward4.data();
+  const auto p1 = static_cast<std::uint16_t>(c.p->p1);
+  const int words = c.cl->words;
+
+  // Right census codes of one row, reversed: rrev[j] = right(W-1-j), so the
+  // codes of disparities lo, lo+1, ... of pixel x are consecutive from
+  // j = W-1-x+lo. Past the image (x - d < 0) the lanes are invalid anyway.
+  const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + maxw + 2 * kern::kChunk;
+  std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
+  std::size_t max_row = 0;
+  for (int y = 0; y < H; ++y)
+    max_row = std::max<std::size_t>(max_row, win.offset[win.index(0, y) + W] - win.offset[win.index(0, y)]);
+  std::vector<std::uint16_t> cost(max_row + kern::kChunk), sums(max_row + kern::kChunk);
+  std::vector<std::uint16_t> tmp(static_cast<std::size_t>(maxw) + 2 * kern::kChunk);
+  std::vector<int> dint(static_cast<std::size_t>(W));
+  const std::size_t rvlen = static_cast<std::size_t>(W) + maxw + kern::kChunk;
+  std::vector<std::uint16_t> best_r(rvlen), disp_r(rvlen);
+
+  // Row paths: two rows each (previous / current); horizontal: the current row.
+  std::vector<PathRow> rows;
+  for (int k = 0; k < 2 * npaths; ++k) rows.emplace_back(W, max_row);
+
+  const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
+  const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
+  for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
+    const std::size_t row0 = win.offset[win.index(0, y)];
+    const std::uint32_t* cr0 = c.cr->w[0].row(y);
+    const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
+    for (int x = 0; x < W; ++x) {
+      rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
+      if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
+    }
+    const std::uint32_t* cl0 = c.cl->w[0].row(y);
+    const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = win.index(x, y);
+      const int lo = win.lo[i], w = win.w(i);
+      int b, e;
+      valid_lanes(win, x, lo, w, b, e);
+      const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
+      kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e,
+                     cost.data() + (win.offset[i] - row0));
+    }
+    for (int k = 0; k < npaths; ++k) rows[static_cast<std::size_t>(2 * k + parity)].start(win, y);
+    const std::uint8_t* img = c.left->row(y);
+    for (int x = x0; x != x1; x += dir) {
+      const std::size_t i = win.index(x, y);
+      const int lo = win.lo[i], w = win.w(i);
+      const std::uint16_t* cst = cost.data() + (win.offset[i] - row0);
+      std::uint16_t* s = sums.data() + (win.offset[i] - row0);
+      for (int k = 0; k < npaths; ++k) {
+        const int px = x + dir * steps[k].dx, py = y + dir * steps[k].dy;
+        PathRow& out_row = rows[static_cast<std::size_t>(2 * k + parity)];
+        // the horizontal path's predecessor is in the current row
+        PathRow& pred_row = k == 0 ? out_row : rows[static_cast<std::size_t>(2 * k + (parity ^ 1))];
+        std::uint16_t* out = out_row.entry(win, x);
+        PathRow::set_pads(out, w);
+        std::uint16_t m;
+        if (px < 0 || px >= W || py < 0 || py >= H) {
+          m = kn::PathStart(cst, w, out, s, k != 0);
+        } else {
+          const std::size_t q = win.index(px, py);
+          const int wq = win.w(q);
+          const int shift = lo - win.lo[q];
+          const std::uint16_t* prev = pred_row.entry(win, px) + shift;
+          if (shift <= -kern::kEntryPad || shift + w + 1 > wq + kern::kEntryPad) {
+            // a jump wider than the pads: copy the overlap into +inf
+            const std::uint16_t* lq = pred_row.entry(win, px);
+            for (int t = -1; t <= w; ++t) {
+              const int idx = shift + t;
+              tmp[static_cast<std::size_t>(t + 1)] = idx >= 0 && idx < wq ? lq[idx] : kInf;
+            }
+            prev = tmp.data() + 1;
+          }
+          const std::uint16_t p2 =
+              c.p2_of_gradient[static_cast<std::size_t>(std::abs(int{img[x]} - int{c.left->at(px, py)}))];
+          m = kn::PathStep(cst, prev, pred_row.min[static_cast<std::size_t>(px)], p1, p2, w, out, s, k != 0);
+        }
+        out_row.min[static_cast<std::size_t>(x)] = m;
+      }
+    }
+    // Meet in the middle (see SweepContext).
+    const std::size_t n = win.offset[win.index(0, y) + W] - row0;
+    if ((*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0) {
+      std::copy_n(sums.data(), n, c.volume + row0);
+      (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
+    } else {
+      while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
+      SelectRow(c, y, c.volume + row0, sums.data(), dint, best_r, disp_r);
+    }
+  }
+}
+
+}  // namespace sw::core::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sw::core {
+namespace detail {
+HWY_EXPORT(Sweep);
+}  // namespace detail
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+void validate(const SgmParams& p) {
+  auto bad = [](const std::string& why) { throw Error(ErrorCode::kInvalidArgument, why); };
+  if (p.paths != 8 && p.paths != 4) bad("paths must be 4 or 8");
+  if (p.p1 < 1 || p.p1 > 1000) bad("P1 must be in 1..1000");
+  // L <= C + P2 per path and C <= kCostOutside: 8 paths must stay below 2^16.
+  const int p2_max = 65535 / 8 - kern::kCostOutside - 1;
+  if (p.p2 < p.p1 || p.p2 > p2_max) bad("P2 must be in P1.." + std::to_string(p2_max));
+  if (p.p2_gradient < 1) bad("p2_gradient must be >= 1");
+  if (p.uniqueness < 0 || p.uniqueness > 99) bad("uniqueness must be in 0..99 percent");
+  if (p.lr_tolerance < 0) bad("lr_tolerance must be >= 0");
+}
+
+Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& win, const SgmParams& p,
+                    Executor& ex, StageTimes* times) {
+  validate(p);
+  if (left.width() != right.width() || left.height() != right.height())
+    throw Error(ErrorCode::kSizeMismatch, "left and right images differ in size");
+  if (win.width != left.width() || win.height != left.height())
+    throw Error(ErrorCode::kSizeMismatch, "disparity windows do not match the image size");
+  auto t0 = Clock::now();
+
+  CensusImage cl, cr;
+  ex.run(2, [&](int k) { (k == 0 ? cl : cr) = census(k == 0 ? left : right, p.census); });
+  if (times) times->emplace_back("census", ms_since(t0));
+
+  detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr};
+  for (int g = 0; g < 256; ++g) {
+    const int v = p.adaptive_p2 ? p.p2 * p.p2_gradient / (p.p2_gradient + g) : p.p2;
+    c.p2_of_gradient[static_cast<std::size_t>(g)] = static_cast<std::uint16_t>(std::max(p.p1 + 1, v));
+  }
+
+  // Two sweeps, concurrently when there are two workers; they meet in the
+  // middle and select each row as soon as both have passed it.
+  t0 = Clock::now();
+  LargeBuffer<std::uint16_t> volume(win.total() + kern::kChunk);
+  std::vector<std::atomic<std::uint8_t>> claimed(static_cast<std::size_t>(win.height));
+  std::vector<std::atomic<std::uint8_t>> stored(static_cast<std::size_t>(win.height));
+  Disparity disp(win.width, win.height);
+  c.volume = volume.data();
+  c.claimed = &claimed;
+  c.stored = &stored;
+  c.out = &disp;
+  ex.run(2, [&](int k) { HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1); });
+  if (times) times->emplace_back("aggregate+select", ms_since(t0));
+  return disp;
+}
+
+}  // namespace sw::core
+#endif

@@ -1,0 +1,74 @@
+#pragma once
+// State shared by the per-target sweep loop of sgm.cpp.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "kernels.hpp"
+#include "sw/core/stereo/sgm.hpp"
+
+namespace sw::core::detail {
+
+// One path's entries for one image row, laid out like the row's windows:
+// pixel x's values start at (offset[x] - offset[0]) + kEntryPad * (x + 1),
+// with kEntryPad lanes of +inf in front of each entry and after the last, so
+// a neighbour's window can be read at small shifts with plain loads.
+struct PathRow {
+  std::vector<std::uint16_t> buf;
+  std::vector<std::uint16_t> min;  // per pixel: min over the entry
+  std::size_t row0 = 0;            // volume offset of the row's first pixel
+  int y = -1;
+  PathRow(int width, std::size_t max_row) : buf(max_row + kern::kEntryPad * (static_cast<std::size_t>(width) + 2)),
+                                            min(static_cast<std::size_t>(width)) {}
+  std::uint16_t* entry(const DisparityWindows& win, int x) {
+    return buf.data() + (win.offset[win.index(x, y)] - row0) + kern::kEntryPad * static_cast<std::size_t>(x + 1);
+  }
+  // Takes row y. Pads are not reset here: the sweep writes the pads on both
+  // sides of an entry together with its values (set_pads), so stale values
+  // of an earlier row's layout are never read.
+  void start(const DisparityWindows& win, int row) {
+    y = row;
+    row0 = win.offset[win.index(0, row)];
+  }
+  static void set_pads(std::uint16_t* values, int w) {
+    std::fill_n(values - kern::kEntryPad, kern::kEntryPad, kern::kInf);
+    std::fill_n(values + w, kern::kEntryPad, kern::kInf);
+  }
+};
+
+struct Step {
+  int dx, dy;  // predecessor offset
+};
+// Forward sweep: predecessors left, up-left, up, up-right; the backward
+// sweep mirrors them. With 4 paths only the horizontal and vertical ones.
+inline constexpr std::array<Step, 4> kForward8{{{-1, 0}, {-1, -1}, {0, -1}, {1, -1}}};
+inline constexpr std::array<Step, 2> kForward4{{{-1, 0}, {0, -1}}};
+
+// The two sweeps meet in the middle: for each row, the sweep that finishes
+// it first stores its path sums in the volume; the second adds its own and
+// selects the winners of that row at once. Sums are exact integers, so the
+// result does not depend on which sweep came first.
+struct SweepContext {
+  const Gray8* left;
+  const CensusImage* cl;
+  const CensusImage* cr;
+  const DisparityWindows* win;
+  const SgmParams* p;
+  std::array<std::uint16_t, 256> p2_of_gradient;
+  std::uint16_t* volume;                 // first sweep's sums, by window offset
+  std::vector<std::atomic<std::uint8_t>>* claimed;  // per row: some sweep has reached it
+  std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume
+  Disparity* out;
+};
+
+// Lanes [begin, end) of pixel (x, window lo, width w) that are real
+// candidates: inside [min_disp, max_disp] and seen by the right camera.
+inline void valid_lanes(const DisparityWindows& win, int x, int lo, int w, int& begin, int& end) {
+  begin = std::max(0, win.min_disp - lo);
+  end = std::min({w, win.max_disp - lo + 1, x - lo + 1});
+  if (end < begin) end = begin;
+}
+
+}  // namespace sw::core::detail

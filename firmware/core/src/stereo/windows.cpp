@@ -1,0 +1,147 @@
+#include "sw/core/stereo/windows.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "kernels.hpp"
+
+namespace sw::core {
+namespace {
+
+constexpr int kChunk = kern::kChunk;
+
+int chunks_for(int span) { return std::max(1, (span + kChunk - 1) / kChunk); }
+
+void finish_offsets(DisparityWindows& w) {
+  const std::size_t n = static_cast<std::size_t>(w.width) * w.height;
+  w.offset.resize(n + 1);
+  std::uint32_t acc = 0;
+  int widest = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    w.offset[i] = acc;
+    acc += static_cast<std::uint32_t>(w.w(i));
+    widest = std::max(widest, w.w(i));
+  }
+  w.offset[n] = acc;
+  w.max_width = widest;
+}
+
+}  // namespace
+
+DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp) {
+  DisparityWindows w;
+  w.width = width;
+  w.height = height;
+  w.min_disp = min_disp;
+  w.max_disp = max_disp;
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  w.lo.assign(n, static_cast<std::int16_t>(min_disp));
+  w.chunks.assign(n, static_cast<std::uint8_t>(chunks_for(max_disp - min_disp + 1)));
+  finish_offsets(w);
+  return w;
+}
+
+DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp, int max_disp,
+                                     const WindowParams& p) {
+  DisparityWindows w;
+  w.width = width;
+  w.height = height;
+  w.min_disp = min_disp;
+  w.max_disp = max_disp;
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  w.lo.resize(n);
+  w.chunks.resize(n);
+  const int cw = coarse.width(), ch = coarse.height();
+  const int full_span = max_disp - min_disp + 1;
+  const int cap = std::max(1, p.max_chunks) * kChunk;
+
+  // Bounds over each coarse pixel's neighbourhood, computed once per coarse
+  // pixel (4 fine pixels share a parent) with separable min/max filters
+  // (exact, so every architecture gets the same windows). A second, wider
+  // pass gives pixels without a valid neighbour something to centre on.
+  const float inf = std::numeric_limits<float>::infinity();
+  auto bounds = [&](int r, std::vector<float>& lo_out, std::vector<float>& hi_out) {
+    const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
+    std::vector<float> lo_h(n_c), hi_h(n_c);
+    for (int y = 0; y < ch; ++y) {
+      const float* row = coarse.row(y);
+      for (int x = 0; x < cw; ++x) {
+        float mn = inf, mx = -inf;
+        for (int xx = std::max(0, x - r); xx <= std::min(cw - 1, x + r); ++xx) {
+          const float v = row[xx];
+          if (v < mn) mn = v;                   // +inf (invalid) never lowers the min
+          if (v > mx && v != inf) mx = v;       // nor raises the max
+        }
+        lo_h[static_cast<std::size_t>(y) * cw + x] = mn;
+        hi_h[static_cast<std::size_t>(y) * cw + x] = mx;
+      }
+    }
+    lo_out.assign(n_c, inf);
+    hi_out.assign(n_c, -inf);
+    for (int y = 0; y < ch; ++y) {
+      float* lo_r = lo_out.data() + static_cast<std::size_t>(y) * cw;
+      float* hi_r = hi_out.data() + static_cast<std::size_t>(y) * cw;
+      for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
+        const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
+        const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
+        for (int x = 0; x < cw; ++x) {
+          lo_r[x] = std::min(lo_r[x], l[x]);
+          hi_r[x] = std::max(hi_r[x], h[x]);
+        }
+      }
+    }
+  };
+  std::vector<float> lo_n, hi_n, lo_w, hi_w;
+  bounds(p.neighbourhood, lo_n, hi_n);
+  bounds(p.neighbourhood * 4 + 2, lo_w, hi_w);
+
+  // The window depends only on the coarse parent: decide it once per
+  // parent, then give it to the (up to) four children.
+  std::vector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);
+  std::vector<std::uint8_t> ch_c(lo_c.size());
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx) {
+      const std::size_t ci = static_cast<std::size_t>(cy) * cw + cx;
+      int lo, span;
+      if (std::isfinite(lo_n[ci])) {
+        lo = static_cast<int>(std::floor(2.0f * lo_n[ci])) - p.margin;
+        const int hi = static_cast<int>(std::ceil(2.0f * hi_n[ci])) + p.margin;
+        span = hi - lo + 1;
+        if (span > cap) {
+          // A discontinuity wider than the cap: centre on the parent's own
+          // estimate when it has one, else keep the near (background) side.
+          const float own = coarse.at(cx, cy);
+          if (std::isfinite(own)) lo = static_cast<int>(std::floor(2.0f * own)) - cap / 2;
+          span = cap;
+        }
+      } else if (std::isfinite(lo_w[ci])) {
+        lo = static_cast<int>(std::floor(2.0f * lo_w[ci])) - p.margin;
+        span = std::min(cap, static_cast<int>(std::ceil(2.0f * hi_w[ci])) + p.margin - lo + 1);
+      } else {
+        lo = min_disp;
+        span = std::min(cap, full_span);
+      }
+      if (full_span <= cap && span >= full_span) {
+        lo = min_disp;
+        span = full_span;
+      }
+      const int c = chunks_for(span);
+      // keep the window inside the valid range where it fits
+      lo_c[ci] = static_cast<std::int16_t>(std::clamp(lo, min_disp, std::max(min_disp, max_disp + 1 - c * kChunk)));
+      ch_c[ci] = static_cast<std::uint8_t>(c);
+    }
+  for (int y = 0; y < height; ++y) {
+    const std::size_t crow = static_cast<std::size_t>(std::min(y / 2, ch - 1)) * cw;
+    for (int x = 0; x < width; ++x) {
+      const std::size_t ci = crow + static_cast<std::size_t>(std::min(x / 2, cw - 1));
+      const std::size_t i = static_cast<std::size_t>(y) * width + x;
+      w.lo[i] = lo_c[ci];
+      w.chunks[i] = ch_c[ci];
+    }
+  }
+  finish_offsets(w);
+  return w;
+}
+
+}  // namespace sw::core

@@ -1,0 +1,1 @@
+"""Synthetic scenes and stereo pairs with exactly known truth."""

@@ -1,0 +1,1 @@
+"""Disparity maps: PFM files and the Middlebury evaluation."""

@@ -1,0 +1,152 @@
+// Every SIMD kernel of the matcher against its scalar twin, bit for bit, on
+// random inputs, for every target this CPU can run (on aarch64 under qemu:
+// NEON with -cpu cortex-a76, SVE/SVE2 with -cpu max).
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "../../firmware/core/src/stereo/kernels.hpp"
+#include "sw/core/simd/targets.hpp"
+
+namespace sw::core::kern {
+namespace {
+
+struct Rng {
+  std::mt19937 g{12345};
+  int uniform(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(g); }
+};
+
+template <typename F>
+void for_each_target(F&& f) {
+  for (auto t : simd::runnable_targets()) {
+    simd::ScopedTarget force(t);
+    SCOPED_TRACE(simd::target_name(t));
+    f();
+  }
+}
+
+TEST(Kernels, CostWindowMatchesScalar) {
+  Rng r;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = kChunk * r.uniform(1, 4);
+    const int words = r.uniform(1, 2);
+    std::vector<std::uint32_t> a(w + 64), b(w + 64);
+    for (auto& v : a) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    for (auto& v : b) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    const auto l0 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu, l1 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    const int vb = r.uniform(-3, w / 2), ve = r.uniform(w / 2, w + 3);
+    std::vector<std::uint16_t> ref(w + 32, 7), got(w + 32, 7);
+    cost_window_scalar(a.data(), b.data(), l0, l1, words, w, vb, ve, ref.data());
+    for_each_target([&] {
+      std::fill(got.begin(), got.end(), 7);
+      cost_window(a.data(), b.data(), l0, l1, words, w, vb, ve, got.data());
+      for (int k = 0; k < w; ++k) ASSERT_EQ(got[k], ref[k]) << "lane " << k;
+      for (int k = w; k < w + 32; ++k) ASSERT_EQ(got[k], 7) << "wrote past the window";
+    });
+  }
+}
+
+TEST(Kernels, PathStepAndStartMatchScalar) {
+  Rng r;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int w = kChunk * r.uniform(1, 4);
+    const int pad = 64 + kChunk;
+    // predecessor entry: inf padding around a window of random width/shift
+    std::vector<std::uint16_t> prev(3 * 64 + 2 * kChunk + 64, kInf);
+    const int wq = kChunk * r.uniform(1, 4);
+    std::uint16_t minq = kInf;
+    for (int k = 0; k < wq; ++k) {
+      prev[pad + k] = static_cast<std::uint16_t>(r.uniform(0, trial % 3 == 0 ? 65000 : 3000));
+      minq = std::min(minq, prev[pad + k]);
+    }
+    const int s = r.uniform(-(w + 1), wq + 1);
+    std::vector<std::uint16_t> cost(w);
+    for (auto& c : cost) c = static_cast<std::uint16_t>(r.uniform(0, 10) == 0 ? kCostOutside : r.uniform(0, 62));
+    const auto p1 = static_cast<std::uint16_t>(r.uniform(1, 40));
+    const auto p2 = static_cast<std::uint16_t>(r.uniform(p1, 4000));
+    std::vector<std::uint16_t> sum0(w);
+    for (auto& v : sum0) v = static_cast<std::uint16_t>(r.uniform(0, trial % 5 == 0 ? 65535 : 20000));
+    std::vector<std::uint16_t> out_ref(w), sum_ref = sum0, out_start_ref(w), sum_start_ref = sum0;
+    const bool acc = trial % 4 != 0;
+    const auto m_ref = path_step_scalar(cost.data(), prev.data() + pad + s, minq, p1, p2, w, out_ref.data(), sum_ref.data(), acc);
+    const auto ms_ref = path_start_scalar(cost.data(), w, out_start_ref.data(), sum_start_ref.data(), acc);
+    for_each_target([&] {
+      std::vector<std::uint16_t> out(w), sum = sum0, out_s(w), sum_s = sum0;
+      ASSERT_EQ(path_step(cost.data(), prev.data() + pad + s, minq, p1, p2, w, out.data(), sum.data(), acc), m_ref);
+      ASSERT_EQ(out, out_ref);
+      ASSERT_EQ(sum, sum_ref);
+      ASSERT_EQ(path_start(cost.data(), w, out_s.data(), sum_s.data(), acc), ms_ref);
+      ASSERT_EQ(out_s, out_start_ref);
+      ASSERT_EQ(sum_s, sum_start_ref);
+    });
+  }
+}
+
+TEST(Kernels, SelectWinnerMatchesScalar) {
+  Rng r;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int w = kChunk * r.uniform(1, 4);
+    std::vector<std::uint16_t> a(w), b(w);
+    // few distinct values: many ties, so "first index of the minimum" matters
+    const int spread = trial % 2 ? 5 : 30000;
+    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    const int begin = r.uniform(0, w / 2), end = r.uniform(begin, w);
+    const bool two = trial % 3 != 0;
+    const Winner ref = select_winner_scalar(a.data(), two ? b.data() : nullptr, w, begin, end);
+    for_each_target([&] {
+      const Winner got = select_winner(a.data(), two ? b.data() : nullptr, w, begin, end);
+      ASSERT_EQ(got.best, ref.best);
+      ASSERT_EQ(got.index, ref.index);
+      ASSERT_EQ(got.second, ref.second);
+    });
+  }
+}
+
+// The twin itself on a case worked by hand: a flat predecessor with one
+// minimum; the recurrence must pull the neighbours to minq + P1.
+TEST(Kernels, PathStepScalarByHand) {
+  const int w = kChunk, pad = kEntryPad;
+  std::vector<std::uint16_t> prev(w + 2 * kEntryPad, kInf);
+  for (int k = 0; k < w; ++k) prev[pad + k] = 100;
+  prev[pad + 5] = 40;
+  std::vector<std::uint16_t> cost(w, 3), out(w), sum(w, 0);
+  const auto m = path_step_scalar(cost.data(), prev.data() + pad, 40, 10, 30, w, out.data(), sum.data(), true);
+  EXPECT_EQ(out[5], 3);            // 3 + 40 - 40
+  EXPECT_EQ(out[4], 3 + 10);       // neighbour: minq + P1
+  EXPECT_EQ(out[6], 3 + 10);
+  EXPECT_EQ(out[0], 3 + 30);       // far: minq + P2 (< 100)
+  EXPECT_EQ(m, 3);
+  EXPECT_EQ(sum[4], 13);
+}
+
+}  // namespace
+}  // namespace sw::core::kern
+
+namespace sw::core::kern {
+namespace {
+TEST(Kernels, RightMinMatchesScalar) {
+  Rng r;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int w = kChunk * r.uniform(1, 4);
+    std::vector<std::uint16_t> a(w), b(w), best0(w + 16), disp0(w + 16);
+    const int spread = trial % 2 ? 6 : 30000;
+    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, 2 * spread));
+    for (auto& v : disp0) v = static_cast<std::uint16_t>(r.uniform(0, 4000));
+    const int begin = r.uniform(0, w / 2), end = r.uniform(begin, w), lo = r.uniform(0, 3000);
+    const bool two = trial % 3 != 0;
+    auto best_ref = best0, disp_ref = disp0;
+    right_min_scalar(a.data(), two ? b.data() : nullptr, w, begin, end, lo, best_ref.data(), disp_ref.data());
+    for_each_target([&] {
+      auto best = best0, disp = disp0;
+      right_min(a.data(), two ? b.data() : nullptr, w, begin, end, lo, best.data(), disp.data());
+      ASSERT_EQ(best, best_ref);
+      ASSERT_EQ(disp, disp_ref);
+    });
+  }
+}
+}  // namespace
+}  // namespace sw::core::kern
