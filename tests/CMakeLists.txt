@@ -4,11 +4,12 @@ include(GoogleTest)
 add_executable(sw_unit_tests
   unit/test_census.cpp
   unit/test_kernels.cpp
+  unit/test_matcher.cpp
   unit/test_pfm_png.cpp
   unit/test_simd_target.cpp
   unit/test_clock.cpp
 )
-target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal GTest::gtest GTest::gtest_main sw_warnings)
+target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings)
 target_compile_definitions(sw_unit_tests PRIVATE SW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # PRE_TEST: list the cases when ctest runs (under qemu for aarch64), not at
 # build time, so building never needs the emulator.

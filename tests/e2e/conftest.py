@@ -2,16 +2,22 @@
 
 import os
 import pathlib
+import shutil
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data"
+
+
+def _binary(build: pathlib.Path) -> pathlib.Path:
+    return build / "firmware" / "app" / "stereoweighd"
 
 
 @pytest.fixture(scope="session")
 def build_dir() -> pathlib.Path:
     d = pathlib.Path(os.environ.get("SW_BUILD_DIR", ROOT / "build" / "host"))
-    if not (d / "firmware" / "app" / "stereoweighd").exists():
+    if not _binary(d).exists():
         if os.environ.get("SW_REQUIRE_BUILD"):
             pytest.fail(f"no stereoweighd in {d}: build the host preset first")
         pytest.skip(f"no stereoweighd in {d} (run tools/test, or set SW_BUILD_DIR)")
@@ -20,4 +26,16 @@ def build_dir() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def daemon(build_dir: pathlib.Path) -> pathlib.Path:
-    return build_dir / "firmware" / "app" / "stereoweighd"
+    return _binary(build_dir)
+
+
+@pytest.fixture(scope="session")
+def aarch64_cmd() -> list[str]:
+    """The aarch64 build of stereoweighd as a command run under qemu (the box's NEON path)."""
+    d = pathlib.Path(os.environ.get("SW_AARCH64_BUILD_DIR", ROOT / "build" / "aarch64"))
+    qemu = shutil.which("qemu-aarch64")
+    if not _binary(d).exists() or not qemu:
+        if os.environ.get("SW_REQUIRE_BUILD"):
+            pytest.fail(f"no aarch64 stereoweighd in {d} or no qemu-aarch64")
+        pytest.skip("no aarch64 build or qemu-aarch64")
+    return [qemu, "-cpu", "cortex-a76", str(_binary(d))]

@@ -98,27 +98,47 @@ inline Sample cubic(const float* row, int w, float u) {
   return {((a * t + b) * t + c) * t + p1, (3.0f * a * t + 2.0f * b) * t + c};
 }
 
-// In-place separable box sum of radius r (zero outside the image).
-void box_sum(std::vector<float>& a, int W, int H, int r, Executor& ex) {
-  std::vector<float> tmp(a.size());
+// In-place separable box sums of radius r (zero outside the image) of
+// several arrays at once, as running sums: add the entering value, subtract
+// the leaving one. Fixed order, so identical bits on every architecture.
+void box_sums(std::vector<std::vector<float>*> arrays, int W, int H, int r, Executor& ex) {
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  std::vector<std::vector<float>> tmp(arrays.size(), std::vector<float>(n));
   parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) {
-      const float* s = a.data() + static_cast<std::size_t>(y) * W;
-      float* d = tmp.data() + static_cast<std::size_t>(y) * W;
-      for (int x = 0; x < W; ++x) {
+    for (std::size_t a = 0; a < arrays.size(); ++a)
+      for (int y = y0; y < y1; ++y) {
+        const float* s = arrays[a]->data() + static_cast<std::size_t>(y) * W;
+        float* d = tmp[a].data() + static_cast<std::size_t>(y) * W;
         float acc = 0.0f;
-        for (int k = std::max(0, x - r); k <= std::min(W - 1, x + r); ++k) acc += s[k];
-        d[x] = acc;
+        for (int k = 0; k < std::min(r, W); ++k) acc += s[k];
+        for (int x = 0; x < W; ++x) {
+          if (x + r < W) acc += s[x + r];
+          d[x] = acc;
+          if (x - r >= 0) acc -= s[x - r];
+        }
       }
-    }
   });
-  parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) {
-      float* d = a.data() + static_cast<std::size_t>(y) * W;
-      for (int x = 0; x < W; ++x) d[x] = 0.0f;
-      for (int k = std::max(0, y - r); k <= std::min(H - 1, y + r); ++k) {
-        const float* s = tmp.data() + static_cast<std::size_t>(k) * W;
-        for (int x = 0; x < W; ++x) d[x] += s[x];
+  // vertical: per column strip, running sums down the rows
+  parallel_ranges(ex, W, ex.concurrency(), [&](int x0, int x1) {
+    const int cw = x1 - x0;
+    std::vector<float> acc(static_cast<std::size_t>(cw));
+    for (std::size_t a = 0; a < arrays.size(); ++a) {
+      std::fill(acc.begin(), acc.end(), 0.0f);
+      const float* s = tmp[a].data();
+      float* d = arrays[a]->data();
+      for (int k = 0; k < std::min(r, H); ++k)
+        for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] += s[static_cast<std::size_t>(k) * W + x0 + x];
+      for (int y = 0; y < H; ++y) {
+        if (y + r < H) {
+          const float* in = s + static_cast<std::size_t>(y + r) * W + x0;
+          for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] += in[x];
+        }
+        float* o = d + static_cast<std::size_t>(y) * W + x0;
+        for (int x = 0; x < cw; ++x) o[x] = acc[static_cast<std::size_t>(x)];
+        if (y - r >= 0) {
+          const float* out = s + static_cast<std::size_t>(y - r) * W + x0;
+          for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] -= out[x];
+        }
       }
     }
   });
@@ -128,15 +148,19 @@ void box_sum(std::vector<float>& a, int W, int H, int r, Executor& ex) {
 
 void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int radius, int iterations, Executor& ex) {
   const int W = disp.width(), H = disp.height();
-  FloatImage il = normalised(left), ir = normalised(right);
-  smooth(il);
-  smooth(ir);
+  FloatImage il, ir;
+  ex.run(2, [&](int k) {
+    FloatImage& f = k == 0 ? il : ir;
+    f = normalised(k == 0 ? left : right);
+    smooth(f);
+  });
   const std::size_t n = static_cast<std::size_t>(W) * H;
   std::vector<float> start(n), rj(n), jj(n), jjd(n);
   // Pixels next to a disparity edge take part neither as a voter nor as a
   // refined value: a window across an edge would blend two surfaces.
   std::vector<std::uint8_t> use(n, 0);
-  for (int y = 0; y < H; ++y)
+  parallel_ranges(ex, H, ex.concurrency(), [&](int ya, int yb) {
+  for (int y = ya; y < yb; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
       const float d = disp.at(x, y);
@@ -155,6 +179,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
         }
       use[i] = smooth_here ? 1 : 0;
     }
+  });
 
   for (int it = 0; it < iterations; ++it) {
     // Each voter j linearises its residual at its own disparity d_j:
@@ -179,9 +204,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
         }
       }
     });
-    box_sum(rj, W, H, radius, ex);
-    box_sum(jj, W, H, radius, ex);
-    box_sum(jjd, W, H, radius, ex);
+    box_sums({&rj, &jj, &jjd}, W, H, radius, ex);
     parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
       for (int y = y0; y < y1; ++y) {
         float* d = disp.row(y);

@@ -1,0 +1,151 @@
+// The disparity engine as a whole: invariants that must hold on real data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "sw/core/image/error.hpp"
+#include "sw/core/image/pfm.hpp"
+#include "sw/core/image/png_io.hpp"
+#include "sw/core/simd/targets.hpp"
+#include "sw/core/stereo/matcher.hpp"
+#include "sw/core/stereo/postprocess.hpp"
+#include "thread_pool.hpp"
+
+namespace sw::core {
+namespace {
+
+const std::string kData = SW_TEST_DATA;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+struct Pair {
+  Gray8 l, r;
+};
+Pair load(const std::string& scene) {
+  return {read_png_gray(kData + "/middlebury/" + scene + "/left.png"),
+          read_png_gray(kData + "/middlebury/" + scene + "/right.png")};
+}
+
+bool same_bits(const Disparity& a, const Disparity& b) {
+  if (a.width() != b.width() || a.height() != b.height()) return false;
+  for (int y = 0; y < a.height(); ++y)
+    if (std::memcmp(a.row(y), b.row(y), sizeof(float) * static_cast<std::size_t>(a.width())) != 0) return false;
+  return true;
+}
+
+MatcherParams cones_params() {
+  MatcherParams p;
+  p.max_disp = 63;
+  return p;
+}
+
+// Rows and sweeps are split across threads; integer sums cannot saturate,
+// so any thread count gives the same bits.
+TEST(Matcher, ResultDoesNotDependOnThreadCount) {
+  const Pair c = load("cones");
+  SerialExecutor serial;
+  const MatchResult ref = match(c.l, c.r, cones_params(), serial);
+  for (int t : {2, 3}) {
+    app::ThreadPool pool(t);
+    EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), pool).disp, ref.disp)) << t << " threads";
+  }
+}
+
+// The whole pipeline, not only each kernel, gives the same bits on every
+// SIMD target this CPU runs (x86: SSSE3..AVX3; under qemu: NEON, SVE2).
+TEST(Matcher, EverySimdTargetGivesTheSameDisparityMap) {
+  const Pair c = load("teddy");
+  app::ThreadPool pool(2);
+  const MatchResult ref = match(c.l, c.r, cones_params(), pool);
+  for (auto t : simd::runnable_targets()) {
+    simd::ScopedTarget force(t);
+    EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), pool).disp, ref.disp)) << simd::target_name(t);
+  }
+}
+
+// Memory follows the windows, not the range: four times the range adds
+// pyramid levels but leaves the full-resolution volume about the same.
+TEST(Matcher, FullResolutionVolumeFollowsTheWindowsNotTheRange) {
+  const Pair c = load("cones");
+  SerialExecutor ex;
+  MatcherParams p = cones_params();
+  const MatchResult narrow = match(c.l, c.r, p, ex);
+  p.max_disp = 4 * 64 - 1;
+  const MatchResult wide = match(c.l, c.r, p, ex);
+  const auto& fn = narrow.levels.back();
+  const auto& fw = wide.levels.back();
+  ASSERT_EQ(fw.width, 450);
+  EXPECT_GT(wide.levels.size(), narrow.levels.size());
+  EXPECT_LT(static_cast<double>(fw.volume_entries), 1.25 * static_cast<double>(fn.volume_entries));
+  EXPECT_LE(fw.mean_window, 64.0);  // a full-range volume would be 256 per pixel
+}
+
+TEST(Matcher, BadInputGetsSpecificErrors) {
+  SerialExecutor ex;
+  const Pair c = load("cones");
+  const Pair t = load("tsukuba");
+  try {
+    (void)match(c.l, t.r, cones_params(), ex);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kSizeMismatch);
+  }
+  MatcherParams p = cones_params();
+  p.sgm.p2 = 100000;
+  EXPECT_THROW((void)match(c.l, c.r, p, ex), Error);
+  p = cones_params();
+  p.min_disp = 70;
+  EXPECT_THROW((void)match(c.l, c.r, p, ex), Error);
+}
+
+// Windows from a constructed coarse map, checked against the rule.
+TEST(Windows, FollowTheCoarseEstimateAndWidenWhereItIsMissing) {
+  Disparity coarse(8, 8);
+  coarse.fill(10.0f);
+  coarse.at(6, 6) = kInf;                       // one invalid parent with valid neighbours
+  for (int y = 0; y < 8; ++y) coarse.at(0, y) = kInf;
+  for (int y = 0; y < 8; ++y) coarse.at(1, y) = kInf;  // a blind strip two wide
+  WindowParams wp;
+  const DisparityWindows w = windows_from_coarse(coarse, 16, 16, 0, 200, wp);
+  const std::size_t mid = w.index(8, 8);
+  EXPECT_LE(w.lo[mid], 20 - wp.margin);          // 2 * 10 - margin
+  EXPECT_GE(w.lo[mid] + w.w(mid) - 1, 20 + wp.margin);
+  EXPECT_EQ(w.w(mid), 16);
+  const std::size_t hole = w.index(12, 12);      // parent (6,6) invalid, neighbours say 10
+  EXPECT_LE(w.lo[hole], 20);
+  EXPECT_GE(w.lo[hole] + w.w(hole), 21);
+  // The blind strip takes the estimates of the wider neighbourhood.
+  const std::size_t blind = w.index(0, 8);
+  EXPECT_LE(w.lo[blind], 20);
+  EXPECT_GE(w.lo[blind] + w.w(blind), 21);
+  EXPECT_EQ(w.total(), [&] {
+    std::size_t s = 0;
+    for (std::size_t i = 0; i < w.chunks.size(); ++i) s += static_cast<std::size_t>(w.w(i));
+    return s;
+  }());
+}
+
+TEST(Postprocess, SpecklesGoAndSmallEnclosedHolesAreFilledWithTheFartherSurface) {
+  Disparity d(20, 10);
+  d.fill(5.0f);
+  for (int x = 10; x < 20; ++x)
+    for (int y = 0; y < 10; ++y) d.at(x, y) = 9.0f;  // a nearer surface on the right
+  d.at(3, 3) = 30.0f;                                 // a one-pixel speckle
+  EXPECT_EQ(remove_speckles(d, 4, 1.0f), 1);
+  EXPECT_FALSE(std::isfinite(d.at(3, 3)));
+  d.at(9, 5) = kInf;                                  // a hole at the edge between the two
+  d.at(10, 5) = kInf;
+  for (int x = 0; x < 3; ++x) d.at(x, 0) = kInf;      // a hole touching the border
+  Gray8 filled;
+  EXPECT_EQ(fill_small_holes(d, 10, &filled), 3);     // (3,3), (9,5), (10,5)
+  EXPECT_FLOAT_EQ(d.at(9, 5), 5.0f);                   // the farther (smaller) disparity
+  EXPECT_FLOAT_EQ(d.at(10, 5), 5.0f);
+  EXPECT_FLOAT_EQ(d.at(3, 3), 5.0f);
+  EXPECT_FALSE(std::isfinite(d.at(1, 0)));            // open to the border: left as unknown
+  EXPECT_EQ(filled.at(9, 5), 1);
+  EXPECT_EQ(filled.at(5, 5), 0);
+}
+
+}  // namespace
+}  // namespace sw::core

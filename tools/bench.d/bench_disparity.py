@@ -1,0 +1,106 @@
+"""tools/bench disparity: stereoweigh's matcher against OpenCV StereoSGBM, same machine, same run.
+
+Middlebury pairs (tests/data/middlebury) and a 1.6 MP synthetic pair
+(1456x1088, the IMX296 sensor size) of a textured heap-and-valley surface
+with exactly known disparity, rendered by stereoweigh.sim. Same range and
+threads for every matcher; median wall time of the compute over N runs;
+peak RSS of the process; bad-1, bad-2, MAE and density on non-occluded
+pixels (missing counted as bad); MDE/s = W x H x D / time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import cv2
+import numpy as np
+
+from common import OUT, ROOT, run_ours, run_opencv
+from stereoweigh.sim.stereo_pair import render_pair, terrain
+from stereoweigh.stereo.metrics import score
+from stereoweigh.stereo.pfm import read_pfm, write_pfm
+
+MIDDLEBURY = ["cones", "teddy", "tsukuba", "venus"]
+SYN_W, SYN_H = 1456, 1088
+
+
+def synthetic_pair():
+    d = OUT / "syn1456"
+    d.mkdir(parents=True, exist_ok=True)
+    if not (d / "gt.pfm").exists():
+        print("rendering the 1.6 MP synthetic pair (once, cached in build/bench) ...", flush=True)
+        left, right, gt = render_pair(SYN_W, SYN_H, terrain(SYN_W, SYN_H, 40.0, 230.0), seed=3, gain_right=1.03)
+        cv2.imwrite(str(d / "left.png"), left)
+        cv2.imwrite(str(d / "right.png"), right)
+        write_pfm(d / "gt.pfm", gt)
+    gt = read_pfm(d / "gt.pfm")
+    visible = (np.arange(gt.shape[1])[None, :] - gt) >= 0  # seen by the right camera
+    return d / "left.png", d / "right.png", gt, visible
+
+
+def row(name, matcher, t, rss, sc, w, h, ndisp):
+    return {"pair": name, "matcher": matcher, "time_s": t, "rss_mb": rss / 1024, "mde_s": w * h * ndisp / t / 1e6,
+            **sc.as_dict()}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--quick", action="store_true", help="Middlebury only")
+    a = ap.parse_args()
+    results = []
+    pairs = []
+    for s in MIDDLEBURY:
+        d = ROOT / "tests" / "data" / "middlebury" / s
+        nd = json.loads((d / "meta.json").read_text())["ndisp"]
+        n16 = int(math.ceil(nd / 16) * 16)  # OpenCV wants a multiple of 16; the same range for all
+        gt = read_pfm(d / "gt.pfm")
+        mask = cv2.imread(str(d / "nonocc.png"), cv2.IMREAD_GRAYSCALE) == 255
+        pairs.append((s, d / "left.png", d / "right.png", gt, mask, n16))
+    if not a.quick:
+        l, r, gt, vis = synthetic_pair()
+        pairs.append(("syn1456 D=256", l, r, gt, vis, 256))
+    for name, l, r, gt, mask, nd in pairs:
+        h, w = gt.shape
+        out = OUT / "ours.pfm"
+        t, rss, stages = run_ours(l, r, out, nd - 1, a.threads, a.runs)
+        results.append(row(name, "stereoweigh", t, rss, score(read_pfm(out), gt, mask), w, h, nd))
+        results[-1]["stages"] = stages
+        for mode in ["3WAY", "HH4"]:
+            out = OUT / f"cv_{mode}.pfm"
+            t, rss, _ = run_opencv(l, r, out, mode, nd, a.threads, a.runs)
+            results.append(row(name, f"OpenCV {mode}", t, rss, score(read_pfm(out), gt, mask), w, h, nd))
+    if not a.quick:
+        l, r, gt, vis = synthetic_pair()
+        for nd in (128, 512):
+            out = OUT / "ours.pfm"
+            t, rss, _ = run_ours(l, r, out, nd - 1, a.threads, a.runs)
+            results.append(row(f"syn1456 D={nd}", "stereoweigh", t, rss, score(read_pfm(out), gt, vis), SYN_W, SYN_H, nd))
+
+    print(f"\nstereoweigh vs OpenCV StereoSGBM, {a.threads} threads each, median of {a.runs} runs "
+          f"(time of the compute only; RSS = peak of the whole process)\n")
+    hdr = "| pair | matcher | time ms | x OpenCV 3WAY | peak RSS MB | MDE/s | bad-1 % | bad-2 % | MAE px | density % |"
+    print(hdr)
+    print("|" + "---|" * hdr.count("|")[:-1] if False else "|---|---|---|---|---|---|---|---|---|---|")
+    ref = {x["pair"]: x["time_s"] for x in results if x["matcher"] == "OpenCV 3WAY"}
+    for x in results:
+        speed = f"{ref[x['pair']] / x['time_s']:.2f}" if x["pair"] in ref else "-"
+        print(f"| {x['pair']} | {x['matcher']} | {1000 * x['time_s']:.1f} | {speed} | {x['rss_mb']:.0f} | "
+              f"{x['mde_s']:.0f} | {x['bad1_pct']:.2f} | {x['bad2_pct']:.2f} | {x['mae_px']:.3f} | {x['density_pct']:.1f} |")
+    t128 = next((x["time_s"] for x in results if x["pair"] == "syn1456 D=128"), None)
+    t512 = next((x["time_s"] for x in results if x["pair"] == "syn1456 D=512"), None)
+    if t128 and t512:
+        print(f"\ngrowth 1.6 MP: time(D=512) / time(D=128) = {t512 / t128:.2f}")
+    ours = next((x for x in results if x["pair"] == "syn1456 D=256" and x["matcher"] == "stereoweigh"), None)
+    if ours:
+        print("stages of the median stereoweigh run at 1.6 MP, D=256 (ms): " +
+              ", ".join(f"{k} {v}" for k, v in ours["stages"]))
+    (OUT / "disparity.json").write_text(json.dumps(results, indent=1))
+    print(f"\nresults: {OUT / 'disparity.json'}")
+
+
+if __name__ == "__main__":
+    main()
