@@ -150,3 +150,56 @@ TEST(Kernels, RightMinMatchesScalar) {
 }
 }  // namespace
 }  // namespace sw::core::kern
+
+namespace sw::core::kern {
+namespace {
+TEST(Kernels, PixelPathsMatchesScalarIncludingPathStarts) {
+  Rng r;
+  const int pad = 64 + kChunk;
+  std::vector<std::uint16_t> all_inf(3 * 64 + 2 * kChunk, kInf);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int paths = trial % 2 ? 4 : 2;
+    const int w = kChunk * r.uniform(1, 4);
+    std::vector<std::vector<std::uint16_t>> preds(4, std::vector<std::uint16_t>(3 * 64 + 2 * kChunk + 64, kInf));
+    const std::uint16_t* prev[4];
+    std::uint16_t minq[4], p2[4];
+    for (int j = 0; j < paths; ++j) {
+      if (r.uniform(0, 4) == 0) {  // a path start
+        prev[j] = all_inf.data() + pad;
+        minq[j] = 0;
+        p2[j] = 0;
+        continue;
+      }
+      const int wq = kChunk * r.uniform(1, 4);
+      minq[j] = kInf;
+      for (int k = 0; k < wq; ++k) {
+        preds[j][pad + k] = static_cast<std::uint16_t>(r.uniform(0, 3000));
+        minq[j] = std::min(minq[j], preds[j][pad + k]);
+      }
+      prev[j] = preds[j].data() + pad + r.uniform(-(w + 1), wq + 1);
+      p2[j] = static_cast<std::uint16_t>(r.uniform(20, 4000));
+    }
+    std::vector<std::uint16_t> cost(w);
+    for (auto& c : cost) c = static_cast<std::uint16_t>(r.uniform(0, 10) == 0 ? kCostOutside : r.uniform(0, 62));
+    const auto p1 = static_cast<std::uint16_t>(r.uniform(1, 19));
+    std::vector<std::vector<std::uint16_t>> out_ref(4, std::vector<std::uint16_t>(w)), out(4, std::vector<std::uint16_t>(w));
+    std::uint16_t* o_ref[4] = {out_ref[0].data(), out_ref[1].data(), out_ref[2].data(), out_ref[3].data()};
+    std::uint16_t* o[4] = {out[0].data(), out[1].data(), out[2].data(), out[3].data()};
+    std::vector<std::uint16_t> sum_ref(w), sum(w);
+    std::uint16_t mins_ref[4], mins[4];
+    pixel_paths_scalar(paths, cost.data(), prev, minq, p2, p1, w, o_ref, mins_ref, sum_ref.data());
+    // a start must give L = C exactly
+    for (int j = 0; j < paths; ++j)
+      if (prev[j] == all_inf.data() + pad) ASSERT_EQ(out_ref[j], cost);
+    for_each_target([&] {
+      pixel_paths(paths, cost.data(), prev, minq, p2, p1, w, o, mins, sum.data());
+      ASSERT_EQ(sum, sum_ref);
+      for (int j = 0; j < paths; ++j) {
+        ASSERT_EQ(out[j], out_ref[j]);
+        ASSERT_EQ(mins[j], mins_ref[j]);
+      }
+    });
+  }
+}
+}  // namespace
+}  // namespace sw::core::kern

@@ -27,11 +27,11 @@ SYN_W, SYN_H = 1456, 1088
 
 
 def synthetic_pair():
-    d = OUT / "syn1456"
+    d = OUT / "syn1456-24-120"
     d.mkdir(parents=True, exist_ok=True)
     if not (d / "gt.pfm").exists():
         print("rendering the 1.6 MP synthetic pair (once, cached in build/bench) ...", flush=True)
-        left, right, gt = render_pair(SYN_W, SYN_H, terrain(SYN_W, SYN_H, 40.0, 230.0), seed=3, gain_right=1.03)
+        left, right, gt = render_pair(SYN_W, SYN_H, terrain(SYN_W, SYN_H, 24.0, 120.0), seed=3, gain_right=1.03)
         cv2.imwrite(str(d / "left.png"), left)
         cv2.imwrite(str(d / "right.png"), right)
         write_pfm(d / "gt.pfm", gt)
@@ -96,7 +96,7 @@ def main():
         print(f"\ngrowth 1.6 MP: time(D=512) / time(D=128) = {t512 / t128:.2f}")
     ours = next((x for x in results if x["pair"] == "syn1456 D=256" and x["matcher"] == "stereoweigh"), None)
     if ours:
-        print("stages of the median stereoweigh run at 1.6 MP, D=256 (ms): " +
+        print("stages of the last stereoweigh run at 1.6 MP, D=256 (ms): " +
               ", ".join(f"{k} {v}" for k, v in ours["stages"]))
     (OUT / "disparity.json").write_text(json.dumps(results, indent=1))
     print(f"\nresults: {OUT / 'disparity.json'}")

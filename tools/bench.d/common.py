@@ -16,18 +16,17 @@ OUT = ROOT / "build" / "bench"
 
 
 def run_ours(left, right, out, max_disp, threads=2, runs=5, extra=()):
-    """Median 'match' time (s, without file I/O) over `runs` processes, peak RSS (KB), stage times of the median run."""
-    times, rss, stages = [], [], []
-    for _ in range(runs):
-        p = subprocess.run(["/usr/bin/time", "-f", "%M", str(DAEMON), "disparity", str(left), str(right), str(out),
-                            "--max-disp", str(max_disp), "--threads", str(threads), *extra],
-                           capture_output=True, text=True, check=True)
-        t = float(re.search(r"^timing_ms match ([0-9.]+)", p.stdout, re.M).group(1)) / 1000
-        times.append(t)
-        rss.append(int(p.stderr.strip().splitlines()[-1]))
-        stages.append(re.findall(r"^timing_ms (\S+) ([0-9.]+)", p.stdout, re.M))
-    order = sorted(range(runs), key=lambda i: times[i])
-    return statistics.median(times), max(rss), stages[order[runs // 2]]
+    """Median compute time (s) over `runs` matches in one process (as OpenCV's compute() is timed,
+    and as the appliance matches every cycle), peak RSS of that process (KB), stage times of the last run."""
+    p = subprocess.run(["/usr/bin/time", "-f", "%M", str(DAEMON), "disparity", str(left), str(right), str(out),
+                        "--max-disp", str(max_disp), "--threads", str(threads), "--repeat", str(runs), *extra],
+                       capture_output=True, text=True, check=True)
+    times = [float(t) / 1000 for t in re.findall(r"^timing_ms run ([0-9.]+)", p.stdout, re.M)]
+    if not times:  # --repeat 1 prints no per-run line
+        times = [float(re.search(r"^timing_ms match ([0-9.]+)", p.stdout, re.M).group(1)) / 1000]
+    stages = re.findall(r"^timing_ms (\S+) ([0-9.]+)", p.stdout, re.M)
+    stages = [(k, v) for k, v in stages if k not in ("run", "load", "save", "total")]
+    return statistics.median(times), int(p.stderr.strip().splitlines()[-1]), stages
 
 
 def run_opencv(left, right, out, mode, ndisp, threads=2, runs=5):

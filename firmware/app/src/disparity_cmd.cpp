@@ -27,6 +27,7 @@ struct Options {
   int uniqueness = -1, lr_tolerance = -1, speckle_size = -1, fill_max_area = -1, p2_gradient = -1;
   bool no_adaptive_p2 = false;
   std::string fit = "v";
+  int repeat = 1;
 };
 
 // Disparity in colour for people: near = warm, invalid = black.
@@ -82,9 +83,17 @@ int run(const Options& o) {
   const double t_load = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
   ThreadPool pool(o.threads);
-  t0 = Clock::now();
-  core::MatchResult r = core::match(left, right, p, pool);
-  const double t_match = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  // --repeat: match the same pair again in this process, as the appliance
+  // does every cycle; each run's time is printed, the last result is kept.
+  core::MatchResult r;
+  core::SgmWorkspace workspace;
+  double t_match = 0;
+  for (int k = 0; k < o.repeat; ++k) {
+    t0 = Clock::now();
+    r = core::match(left, right, p, pool, &workspace);
+    t_match = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (o.repeat > 1) std::printf("timing_ms run %.2f\n", t_match);
+  }
 
   t0 = Clock::now();
   core::write_pfm(o.out, r.disp);
@@ -132,6 +141,7 @@ void add_disparity_command(CLI::App& app, int& exit_code) {
   c->add_option("--fill-max-area", o->fill_max_area, "largest enclosed hole filled, px")->check(CLI::Range(0, 1 << 24));
   c->add_option("--p2-gradient", o->p2_gradient, "intensity step that halves P2")->check(CLI::Range(1, 255));
   c->add_flag("--no-adaptive-p2", o->no_adaptive_p2, "constant P2");
+  c->add_option("--repeat", o->repeat, "match the pair N times in this process (timing)")->check(CLI::Range(1, 1000));
   c->add_option("--fit", o->fit, "sub-pixel fit on the aggregated costs (before refinement)")
       ->check(CLI::IsMember({"v", "parabola", "none"}));
   c->callback([o, &exit_code] {

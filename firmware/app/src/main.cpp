@@ -1,4 +1,6 @@
 // stereoweighd: the appliance daemon and its offline subcommands.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -6,6 +8,12 @@
 #include "version_cmd.hpp"
 
 int main(int argc, char** argv) {
+  // The measuring cycle frees and reallocates the same large buffers every
+  // few seconds; keep freed memory in the heap (mmap threshold at its 32 MB
+  // maximum, no trimming) instead of returning it to the kernel and paying
+  // the page faults again. Larger buffers live in reused workspaces.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"stereoweighd — stereo-vision weigher"};
   app.require_subcommand(0, 1);
   bool version = false;

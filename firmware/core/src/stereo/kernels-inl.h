@@ -75,6 +75,44 @@ HWY_INLINE std::uint16_t PathStart(const std::uint16_t* cost, int w, std::uint16
   return hn::GetLane(hn::MinOfLanes(d, m));
 }
 
+// All paths of one pixel in one pass: the cost is loaded once, the path
+// values are summed in registers and the sum stored once. prev[j] points at
+// path j's predecessor values (already shifted to this pixel's window);
+// a path start is a predecessor of all +inf with minq = 0 and P2 = 0, which
+// gives exactly L = C. Writes L of path j to out[j], min to mins[j].
+template <int kPaths>
+HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                           const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out,
+                           std::uint16_t* mins, std::uint16_t* sum) {
+  const D16 d;
+  using V = hn::Vec<D16>;
+  const std::size_t N = hn::Lanes(d);
+  const auto vp1 = hn::Set(d, p1);
+  V vminq[kPaths], jump[kPaths], m[kPaths];
+  for (int j = 0; j < kPaths; ++j) {
+    vminq[j] = hn::Set(d, minq[j]);
+    jump[j] = hn::SaturatedAdd(vminq[j], hn::Set(d, p2[j]));
+    m[j] = hn::Set(d, kInf);
+  }
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+    const auto c = hn::LoadU(d, cost + k);
+    auto acc = hn::Zero(d);
+    for (int j = 0; j < kPaths; ++j) {
+      const std::uint16_t* q = prev[j] + k;
+      const auto same = hn::LoadU(d, q);
+      const auto lower = hn::SaturatedAdd(hn::LoadU(d, q - 1), vp1);
+      const auto upper = hn::SaturatedAdd(hn::LoadU(d, q + 1), vp1);
+      const auto t = hn::Min(hn::Min(same, lower), hn::Min(upper, jump[j]));
+      const auto l = hn::SaturatedAdd(c, hn::Sub(t, vminq[j]));
+      hn::StoreU(l, d, out[j] + k);
+      acc = hn::SaturatedAdd(acc, l);
+      m[j] = hn::Min(m[j], l);
+    }
+    hn::StoreU(acc, d, sum + k);
+  }
+  for (int j = 0; j < kPaths; ++j) mins[j] = hn::GetLane(hn::MinOfLanes(d, m[j]));
+}
+
 // Lane indices 0..15, loaded rather than built: Highway 1.0.3's Iota is a
 // scalar loop over the lanes, far too slow for a per-pixel kernel.
 alignas(64) static constexpr std::int16_t kLaneIndex[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};

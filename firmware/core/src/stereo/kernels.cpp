@@ -11,6 +11,19 @@
 
 
 
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::kern::HWY_NAMESPACE {
+void PixelPathsN(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                 const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out, std::uint16_t* mins,
+                 std::uint16_t* sum) {
+  if (paths == 4)
+    PixelPaths<4>(cost, prev, minq, p2, p1, w, out, mins, sum);
+  else
+    PixelPaths<2>(cost, prev, minq, p2, p1, w, out, mins, sum);
+}
+}  // namespace sw::core::kern::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
 #if HWY_ONCE
 namespace sw::core::kern {
 HWY_EXPORT(CostWindow);
@@ -18,6 +31,7 @@ HWY_EXPORT(PathStep);
 HWY_EXPORT(PathStart);
 HWY_EXPORT(SelectWinner);
 HWY_EXPORT(RightMin);
+HWY_EXPORT(PixelPathsN);
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
@@ -32,6 +46,11 @@ std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, s
 }
 Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
   return HWY_DYNAMIC_DISPATCH(SelectWinner)(a, b, w, begin, end);
+}
+void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                 const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out, std::uint16_t* mins,
+                 std::uint16_t* sum) {
+  HWY_DYNAMIC_DISPATCH(PixelPathsN)(paths, cost, prev, minq, p2, p1, w, out, mins, sum);
 }
 void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
                std::uint16_t* disp) {

@@ -49,6 +49,17 @@ std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, s
 std::uint16_t path_start_scalar(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
                                 bool accumulate);
 
+// All `paths` (2 or 4) paths of one pixel at once: for each j, path_step
+// with prev[j], minq[j], p2[j] into out[j] (min into mins[j]); sum = the
+// saturating sum of the paths' values. A path start is expressed as prev
+// pointing at +inf lanes with minq = 0 and p2 = 0 (then L = C).
+void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                 const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out, std::uint16_t* mins,
+                 std::uint16_t* sum);
+void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev,
+                        const std::uint16_t* minq, const std::uint16_t* p2, std::uint16_t p1, int w,
+                        std::uint16_t* const* out, std::uint16_t* mins, std::uint16_t* sum);
+
 // --- winner take all ---------------------------------------------------
 // Over a + b (b may be null) on lanes [begin, end): the smallest sum, the
 // first lane holding it, and the smallest sum outside best-1..best+1

@@ -46,6 +46,12 @@ std::uint16_t path_start_scalar(const std::uint16_t* cost, int w, std::uint16_t*
   return m;
 }
 
+void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev,
+                        const std::uint16_t* minq, const std::uint16_t* p2, std::uint16_t p1, int w,
+                        std::uint16_t* const* out, std::uint16_t* mins, std::uint16_t* sum) {
+  for (int j = 0; j < paths; ++j) mins[j] = path_step_scalar(cost, prev[j], minq[j], p1, p2[j], w, out[j], sum, j != 0);
+}
+
 Winner select_winner_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
   (void)w;
   Winner r{kInf, -1, kInf};

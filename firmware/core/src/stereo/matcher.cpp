@@ -34,7 +34,8 @@ int auto_levels(int width, int height, int min_disp, int max_disp) {
   return l;
 }
 
-MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p, Executor& ex) {
+MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p, Executor& ex,
+                  SgmWorkspace* workspace) {
   if (left.width() != right.width() || left.height() != right.height())
     throw Error(ErrorCode::kSizeMismatch, "left and right images differ in size (" + std::to_string(left.width()) + "x" +
                                               std::to_string(left.height()) + " vs " + std::to_string(right.width()) +
@@ -73,7 +74,7 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     r.times.emplace_back(tag + "windows", ms_since(t0));
     r.levels.push_back({W, H, lo, hi, win.total(), static_cast<double>(win.total()) / (static_cast<double>(W) * H)});
     StageTimes st;
-    Disparity d = sgm_match(*L[static_cast<std::size_t>(l)], *R[static_cast<std::size_t>(l)], win, p.sgm, ex, &st);
+    Disparity d = sgm_match(*L[static_cast<std::size_t>(l)], *R[static_cast<std::size_t>(l)], win, p.sgm, ex, &st, workspace);
     for (auto& [name, ms] : st) r.times.emplace_back(tag + name, ms);
     t0 = Clock::now();
     const int speckle = l == 0 ? p.speckle_size : p.coarse_speckle_size >> (2 * l);

@@ -88,7 +88,8 @@ void Sweep(const SweepContext& c, int dir) {
   for (int y = 0; y < H; ++y)
     max_row = std::max<std::size_t>(max_row, win.offset[win.index(0, y) + W] - win.offset[win.index(0, y)]);
   std::vector<std::uint16_t> cost(max_row + kern::kChunk), sums(max_row + kern::kChunk);
-  std::vector<std::uint16_t> tmp(static_cast<std::size_t>(maxw) + 2 * kern::kChunk);
+  std::vector<std::vector<std::uint16_t>> tmp(4, std::vector<std::uint16_t>(static_cast<std::size_t>(maxw) + 2 * kern::kChunk));
+  const std::vector<std::uint16_t> inf_entry(static_cast<std::size_t>(maxw) + 3 * kern::kChunk, kInf);
   std::vector<int> dint(static_cast<std::size_t>(W));
   const std::size_t rvlen = static_cast<std::size_t>(W) + maxw + kern::kChunk;
   std::vector<std::uint16_t> best_r(rvlen), disp_r(rvlen);
@@ -120,41 +121,61 @@ void Sweep(const SweepContext& c, int dir) {
     }
     for (int k = 0; k < npaths; ++k) rows[static_cast<std::size_t>(2 * k + parity)].start(win, y);
     const std::uint8_t* img = c.left->row(y);
+    const bool has_prev_row = y != y0;
+    const std::uint8_t* img_prev = has_prev_row ? c.left->row(y - dir) : img;
+    const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
+    const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
+    const std::uint8_t* ch_row = win.chunks.data() + win.index(0, y);
+    const std::uint8_t* ch_prev = has_prev_row ? win.chunks.data() + win.index(0, y - dir) : ch_row;
+    const std::uint32_t* off_row = win.offset.data() + win.index(0, y);
+    PathRow* out_rows[4];
+    PathRow* pred_rows[4];
+    for (int k = 0; k < npaths; ++k) {
+      out_rows[k] = &rows[static_cast<std::size_t>(2 * k + parity)];
+      // the horizontal path's predecessor is in the current row
+      pred_rows[k] = k == 0 ? out_rows[k] : &rows[static_cast<std::size_t>(2 * k + (parity ^ 1))];
+    }
+    const std::uint16_t* start_entry = inf_entry.data() + kern::kChunk;  // path start: L = C
     for (int x = x0; x != x1; x += dir) {
-      const std::size_t i = win.index(x, y);
-      const int lo = win.lo[i], w = win.w(i);
-      const std::uint16_t* cst = cost.data() + (win.offset[i] - row0);
-      std::uint16_t* s = sums.data() + (win.offset[i] - row0);
+      const int lo = lo_row[x], w = kern::kChunk * ch_row[x];
+      const std::uint16_t* prev[4];
+      std::uint16_t minq[4], p2[4], mins[4];
+      std::uint16_t* out[4];
       for (int k = 0; k < npaths; ++k) {
-        const int px = x + dir * steps[k].dx, py = y + dir * steps[k].dy;
-        PathRow& out_row = rows[static_cast<std::size_t>(2 * k + parity)];
-        // the horizontal path's predecessor is in the current row
-        PathRow& pred_row = k == 0 ? out_row : rows[static_cast<std::size_t>(2 * k + (parity ^ 1))];
-        std::uint16_t* out = out_row.entry(win, x);
-        PathRow::set_pads(out, w);
-        std::uint16_t m;
-        if (px < 0 || px >= W || py < 0 || py >= H) {
-          m = kn::PathStart(cst, w, out, s, k != 0);
-        } else {
-          const std::size_t q = win.index(px, py);
-          const int wq = win.w(q);
-          const int shift = lo - win.lo[q];
-          const std::uint16_t* prev = pred_row.entry(win, px) + shift;
-          if (shift <= -kern::kEntryPad || shift + w + 1 > wq + kern::kEntryPad) {
-            // a jump wider than the pads: copy the overlap into +inf
-            const std::uint16_t* lq = pred_row.entry(win, px);
-            for (int t = -1; t <= w; ++t) {
-              const int idx = shift + t;
-              tmp[static_cast<std::size_t>(t + 1)] = idx >= 0 && idx < wq ? lq[idx] : kInf;
-            }
-            prev = tmp.data() + 1;
-          }
-          const std::uint16_t p2 =
-              c.p2_of_gradient[static_cast<std::size_t>(std::abs(int{img[x]} - int{c.left->at(px, py)}))];
-          m = kn::PathStep(cst, prev, pred_row.min[static_cast<std::size_t>(px)], p1, p2, w, out, s, k != 0);
+        const int px = x + dir * steps[k].dx;
+        out[k] = out_rows[k]->entry(x);
+        PathRow::set_pads(out[k], w);
+        const bool row_path = k != 0;
+        if (px < 0 || px >= W || (row_path && !has_prev_row)) {
+          prev[k] = start_entry;
+          minq[k] = 0;
+          p2[k] = 0;
+          continue;
         }
-        out_row.min[static_cast<std::size_t>(x)] = m;
+        const int wq = kern::kChunk * (row_path ? ch_prev[px] : ch_row[px]);
+        const int shift = lo - (row_path ? lo_prev[px] : lo_row[px]);
+        const std::uint16_t* lq = pred_rows[k]->entry(px);
+        prev[k] = lq + shift;
+        if (shift <= -kern::kEntryPad || shift + w + 1 > wq + kern::kEntryPad) {
+          // a jump wider than the pads: copy the overlap into +inf
+          std::uint16_t* t = tmp[static_cast<std::size_t>(k)].data();
+          for (int u = -1; u <= w; ++u) {
+            const int idx = shift + u;
+            t[u + 1] = idx >= 0 && idx < wq ? lq[idx] : kInf;
+          }
+          prev[k] = t + 1;
+        }
+        minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
+        const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
+        p2[k] = c.p2_of_gradient[static_cast<std::size_t>(g < 0 ? -g : g)];
       }
+      std::uint16_t* sum_px = sums.data() + (off_row[x] - off_row[0]);
+      const std::uint16_t* cst = cost.data() + (off_row[x] - off_row[0]);
+      if (npaths == 4)
+        kn::PixelPaths<4>(cst, prev, minq, p2, p1, w, out, mins, sum_px);
+      else
+        kn::PixelPaths<2>(cst, prev, minq, p2, p1, w, out, mins, sum_px);
+      for (int k = 0; k < npaths; ++k) out_rows[k]->min[static_cast<std::size_t>(x)] = mins[k];
     }
     // Meet in the middle (see SweepContext).
     const std::size_t n = win.offset[win.index(0, y) + W] - row0;
@@ -196,7 +217,7 @@ void validate(const SgmParams& p) {
 }
 
 Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& win, const SgmParams& p,
-                    Executor& ex, StageTimes* times) {
+                    Executor& ex, StageTimes* times, SgmWorkspace* workspace) {
   validate(p);
   if (left.width() != right.width() || left.height() != right.height())
     throw Error(ErrorCode::kSizeMismatch, "left and right images differ in size");
@@ -217,11 +238,13 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   // Two sweeps, concurrently when there are two workers; they meet in the
   // middle and select each row as soon as both have passed it.
   t0 = Clock::now();
-  LargeBuffer<std::uint16_t> volume(win.total() + kern::kChunk);
+  SgmWorkspace local;
+  SgmWorkspace& ws = workspace ? *workspace : local;
+  if (ws.volume.size() < win.total() + kern::kChunk) ws.volume = LargeBuffer<std::uint16_t>(win.total() + kern::kChunk);
   std::vector<std::atomic<std::uint8_t>> claimed(static_cast<std::size_t>(win.height));
   std::vector<std::atomic<std::uint8_t>> stored(static_cast<std::size_t>(win.height));
   Disparity disp(win.width, win.height);
-  c.volume = volume.data();
+  c.volume = ws.volume.data();
   c.claimed = &claimed;
   c.stored = &stored;
   c.out = &disp;

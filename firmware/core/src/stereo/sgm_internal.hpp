@@ -18,19 +18,20 @@ namespace sw::core::detail {
 struct PathRow {
   std::vector<std::uint16_t> buf;
   std::vector<std::uint16_t> min;  // per pixel: min over the entry
-  std::size_t row0 = 0;            // volume offset of the row's first pixel
+  std::vector<std::uint32_t> eoff; // per pixel: where its values start in buf
   int y = -1;
   PathRow(int width, std::size_t max_row) : buf(max_row + kern::kEntryPad * (static_cast<std::size_t>(width) + 2)),
-                                            min(static_cast<std::size_t>(width)) {}
-  std::uint16_t* entry(const DisparityWindows& win, int x) {
-    return buf.data() + (win.offset[win.index(x, y)] - row0) + kern::kEntryPad * static_cast<std::size_t>(x + 1);
-  }
+                                            min(static_cast<std::size_t>(width)),
+                                            eoff(static_cast<std::size_t>(width)) {}
+  std::uint16_t* entry(int x) { return buf.data() + eoff[static_cast<std::size_t>(x)]; }
   // Takes row y. Pads are not reset here: the sweep writes the pads on both
   // sides of an entry together with its values (set_pads), so stale values
   // of an earlier row's layout are never read.
   void start(const DisparityWindows& win, int row) {
     y = row;
-    row0 = win.offset[win.index(0, row)];
+    const std::uint32_t* off = win.offset.data() + win.index(0, row);
+    for (int x = 0; x < win.width; ++x)
+      eoff[static_cast<std::size_t>(x)] = off[x] - off[0] + kern::kEntryPad * static_cast<std::uint32_t>(x + 1);
   }
   static void set_pads(std::uint16_t* values, int w) {
     std::fill_n(values - kern::kEntryPad, kern::kEntryPad, kern::kInf);

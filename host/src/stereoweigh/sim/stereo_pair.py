@@ -60,7 +60,7 @@ def plane(d0: float, gx: float = 0.0, gy: float = 0.0, x0: float = 0.0, y0: floa
 
 
 def terrain(width: int, height: int, d_min: float, d_max: float, seed: int = 7) -> DisparityField:
-    """A smooth heap-and-valley disparity field spanning [d_min, d_max] with |dd/dx| < 0.5."""
+    """A smooth heap-and-valley disparity field spanning [d_min, d_max] (keep |dd/dx| < 1)."""
     rng = np.random.default_rng(seed)
     n = 6
     cx = rng.uniform(0, width, n)

@@ -32,7 +32,7 @@ struct MatcherParams {
   int fill_max_area = 400;        // enclosed holes up to this many pixels are filled
   bool refine = true;             // photometric sub-pixel refinement at full resolution
   int refine_radius = 3;          // window (2r+1)^2
-  int refine_iterations = 3;
+  int refine_iterations = 2;
 };
 
 struct LevelInfo {
@@ -53,7 +53,9 @@ inline constexpr int kAutoCoarseRange = 48;
 // Levels auto-chosen for a size and range (1 = no pyramid).
 [[nodiscard]] int auto_levels(int width, int height, int min_disp, int max_disp);
 
-[[nodiscard]] MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p, Executor& ex);
+// `workspace` (optional) keeps the large buffers between calls.
+[[nodiscard]] MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p, Executor& ex,
+                                SgmWorkspace* workspace = nullptr);
 
 // 2x2 box average, integer rounding (exact on every architecture).
 [[nodiscard]] Gray8 downsample2(const Gray8& img);

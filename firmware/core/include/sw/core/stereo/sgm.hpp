@@ -11,6 +11,7 @@
 #include "sw/core/stereo/census.hpp"
 #include "sw/core/stereo/windows.hpp"
 #include "sw/core/util/executor.hpp"
+#include "sw/core/util/large_buffer.hpp"
 
 namespace sw::core {
 
@@ -36,8 +37,15 @@ void validate(const SgmParams& p);
 
 using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milliseconds
 
+// Memory a matcher keeps between calls (grow-only), so that a box matching
+// every few seconds does not fault in a fresh cost volume each time.
+struct SgmWorkspace {
+  LargeBuffer<std::uint16_t> volume;
+};
+
 // One pyramid level. Returns the left disparity (+inf where invalid).
 [[nodiscard]] Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& windows,
-                                  const SgmParams& params, Executor& ex, StageTimes* times = nullptr);
+                                  const SgmParams& params, Executor& ex, StageTimes* times = nullptr,
+                                  SgmWorkspace* workspace = nullptr);
 
 }  // namespace sw::core
