@@ -85,32 +85,30 @@ HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const
                            const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out,
                            std::uint16_t* mins, std::uint16_t* sum) {
   const D16 d;
-  using V = hn::Vec<D16>;
   const std::size_t N = hn::Lanes(d);
   const auto vp1 = hn::Set(d, p1);
-  V vminq[kPaths], jump[kPaths], m[kPaths];
-  for (int j = 0; j < kPaths; ++j) {
-    vminq[j] = hn::Set(d, minq[j]);
-    jump[j] = hn::SaturatedAdd(vminq[j], hn::Set(d, p2[j]));
-    m[j] = hn::Set(d, kInf);
-  }
+  // Running minima live in memory, not in an array of vectors: SVE vector
+  // types are sizeless and cannot be array elements.
+  alignas(64) std::uint16_t run_min[kPaths][kChunk];
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
     const auto c = hn::LoadU(d, cost + k);
     auto acc = hn::Zero(d);
     for (int j = 0; j < kPaths; ++j) {
+      const auto vminq = hn::Set(d, minq[j]);
+      const auto jump = hn::SaturatedAdd(vminq, hn::Set(d, p2[j]));
       const std::uint16_t* q = prev[j] + k;
       const auto same = hn::LoadU(d, q);
       const auto lower = hn::SaturatedAdd(hn::LoadU(d, q - 1), vp1);
       const auto upper = hn::SaturatedAdd(hn::LoadU(d, q + 1), vp1);
-      const auto t = hn::Min(hn::Min(same, lower), hn::Min(upper, jump[j]));
-      const auto l = hn::SaturatedAdd(c, hn::Sub(t, vminq[j]));
+      const auto t = hn::Min(hn::Min(same, lower), hn::Min(upper, jump));
+      const auto l = hn::SaturatedAdd(c, hn::Sub(t, vminq));
       hn::StoreU(l, d, out[j] + k);
       acc = hn::SaturatedAdd(acc, l);
-      m[j] = hn::Min(m[j], l);
+      hn::Store(k == 0 ? l : hn::Min(hn::Load(d, run_min[j]), l), d, run_min[j]);
     }
     hn::StoreU(acc, d, sum + k);
   }
-  for (int j = 0; j < kPaths; ++j) mins[j] = hn::GetLane(hn::MinOfLanes(d, m[j]));
+  for (int j = 0; j < kPaths; ++j) mins[j] = hn::GetLane(hn::MinOfLanes(d, hn::Load(d, run_min[j])));
 }
 
 // Lane indices 0..15, loaded rather than built: Highway 1.0.3's Iota is a
