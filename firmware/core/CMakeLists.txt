@@ -1,7 +1,12 @@
 # sw_core: the measuring science. No hardware, no threads of its own, no
 # header of hal or app. Everything here can be fed from files in a test.
 add_library(sw_core STATIC
+  src/geometry/calibration.cpp
+  src/geometry/rectification.cpp
   src/image/pfm.cpp
+  src/measure/materials.cpp
+  src/measure/plane_fit.cpp
+  src/measure/volume.cpp
   src/image/png_io.cpp
   src/simd/targets.cpp
   src/stereo/census.cpp

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "disparity_cmd.hpp"
+#include "measure_cmd.hpp"
 #include "version_cmd.hpp"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   app.add_flag("--version", version, "print version, git hash, build type and SIMD target");
   int exit_code = 0;
   sw::app::add_disparity_command(app, exit_code);
+  sw::app::add_measure_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   if (version || app.get_subcommands().empty()) {
     sw::app::print_version(std::cout);

@@ -1,0 +1,222 @@
+#include "measure_cmd.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "sw/core/geometry/calibration.hpp"
+#include "sw/core/geometry/rectification.hpp"
+#include "sw/core/image/error.hpp"
+#include "sw/core/image/pfm.hpp"
+#include "sw/core/image/png_io.hpp"
+#include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/volume.hpp"
+#include "sw/core/stereo/matcher.hpp"
+#include "thread_pool.hpp"
+
+namespace sw::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+}  // namespace
+}  // namespace sw::app
+
+namespace cv {
+// BGR 8-bit Mat to PNG through core's libpng writer (imgcodecs is not on the box).
+static void imwrite_png(const std::filesystem::path& path, const cv::Mat& bgr) {
+  sw::core::Plane<std::uint8_t> rgb(bgr.cols * 3, bgr.rows);
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const auto p = bgr.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) rgb.at(3 * x + c, y) = p[2 - c];
+    }
+  sw::core::write_png_rgb(path.string(), rgb, bgr.cols);
+}
+}  // namespace cv
+
+namespace sw::app {
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The working distances the box is built for: they set the disparity range
+// searched, so no per-scene range has to be configured.
+constexpr double kMinDistanceM = 0.4;
+constexpr double kMaxDistanceM = 10.0;
+// The matcher's census window and border replication make the outermost
+// pixels unreliable; they are treated as unmeasured.
+constexpr int kBorderPx = 4;
+
+struct Options {
+  std::string scene, material, save_debug;
+  double density = -1;
+  bool json = false;
+  int threads = 2;
+};
+
+// Pictures a person would rather look at than read (--save-debug).
+void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r, const core::Disparity& d,
+                 const core::MatcherParams& mp, const core::MeasureResult& m) {
+  const int W = l.width(), H = l.height();
+  // rectified pair side by side with epipolar lines every 32 rows
+  cv::Mat pair(H, 2 * W, CV_8UC3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      pair.at<cv::Vec3b>(y, x) = cv::Vec3b(l.at(x, y), l.at(x, y), l.at(x, y));
+      pair.at<cv::Vec3b>(y, W + x) = cv::Vec3b(r.at(x, y), r.at(x, y), r.at(x, y));
+    }
+  for (int y = 16; y < H; y += 32) cv::line(pair, {0, y}, {2 * W - 1, y}, cv::Scalar(0, 255, 0), 1);
+  cv::imwrite_png(dir / "rectified_pair.png", pair);
+  // disparity in colour (invalid black)
+  cv::Mat grey(H, W, CV_8U), colour;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float v = d.at(x, y);
+      grey.at<std::uint8_t>(y, x) = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>(255.0 * (v - mp.min_disp) / (mp.max_disp - mp.min_disp)) : 0;
+    }
+  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (!std::isfinite(d.at(x, y))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+  cv::imwrite_png(dir / "disparity.png", colour);
+  // height above the reference, 0 .. max, with the region outlined
+  const double top = std::max(1e-3, m.max_height_m);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float h = m.height.at(x, y);
+      grey.at<std::uint8_t>(y, x) = std::isfinite(h) ? cv::saturate_cast<std::uint8_t>(255.0 * h / top) : 0;
+    }
+  cv::applyColorMap(grey, colour, cv::COLORMAP_VIRIDIS);
+  cv::Mat reg(H, W, CV_8U);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) reg.at<std::uint8_t>(y, x) = m.region.at(x, y) ? 255 : 0;
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(reg, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::drawContours(colour, contours, -1, cv::Scalar(0, 0, 255), 2);
+  cv::imwrite_png(dir / "height.png", colour);
+  core::write_pfm((dir / "disparity_load.pfm").string(), d);
+}
+
+double ms(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+core::Gray8 load_image(const fs::path& p) {
+  if (!fs::exists(p)) throw core::Error(core::ErrorCode::kIo, "missing " + p.string());
+  return core::read_png_gray(p.string());
+}
+
+int run(const Options& o) {
+  const auto t_all = Clock::now();
+  nlohmann::ordered_json timing;
+  const fs::path scene(o.scene);
+  if (!fs::is_directory(scene)) throw core::Error(core::ErrorCode::kIo, "scene folder not found: " + o.scene);
+
+  const core::Material material = o.density > 0 ? core::Material{"custom", o.density, "given on the command line", {}}
+                                                : core::find_material(o.material.empty() ? "medium" : o.material);
+
+  auto t0 = Clock::now();
+  const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
+  const core::Rectification rect = core::rectify(calib);
+  const core::RemapTable map_l = core::make_remap(calib, rect, 0), map_r = core::make_remap(calib, rect, 1);
+  timing["rectify_maps"] = ms(t0);
+
+  t0 = Clock::now();
+  const core::Gray8 tl = load_image(scene / "tare" / "left.png"), tr = load_image(scene / "tare" / "right.png");
+  const core::Gray8 ll = load_image(scene / "load" / "left.png"), lr = load_image(scene / "load" / "right.png");
+  for (const core::Gray8* g : {&tr, &ll, &lr})
+    if (g->width() != tl.width() || g->height() != tl.height())
+      throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
+  timing["load"] = ms(t0);
+
+  t0 = Clock::now();
+  core::Gray8 out_l, out_r;
+  const core::Gray8 rtl = core::remap(tl, map_l, &out_l), rtr = core::remap(tr, map_r, &out_r);
+  const core::Gray8 rll = core::remap(ll, map_l), rlr = core::remap(lr, map_r);
+  timing["rectify"] = ms(t0);
+
+  core::MatcherParams mp;
+  const double fb = rect.f * rect.baseline;
+  mp.min_disp = static_cast<int>(std::floor(fb / kMaxDistanceM));
+  mp.max_disp = std::min({static_cast<int>(std::ceil(fb / kMinDistanceM)), rect.width / 2, 1023});
+  if (mp.max_disp <= mp.min_disp + 16) mp.max_disp = mp.min_disp + 16;
+  ThreadPool pool(o.threads);
+  core::SgmWorkspace ws;
+  t0 = Clock::now();
+  core::MatchResult dt = core::match(rtl, rtr, mp, pool, &ws);
+  core::mask_unseen(dt.disp, out_l, out_r, kBorderPx);
+  timing["disparity_tare"] = ms(t0);
+  t0 = Clock::now();
+  core::MatchResult dl = core::match(rll, rlr, mp, pool, &ws);
+  core::mask_unseen(dl.disp, out_l, out_r, kBorderPx);
+  timing["disparity_load"] = ms(t0);
+
+  t0 = Clock::now();
+  const core::MeasureParams meas;
+  const core::MeasureResult m = core::measure_volume(rect, dt.disp, dl.disp, meas);
+  timing["measure"] = ms(t0);
+
+  if (!o.save_debug.empty()) {
+    t0 = Clock::now();
+    fs::create_directories(o.save_debug);
+    write_debug(fs::path(o.save_debug), rll, rlr, dl.disp, mp, m);
+    core::write_pfm((fs::path(o.save_debug) / "disparity_tare.pfm").string(), dt.disp);
+    core::write_pfm((fs::path(o.save_debug) / "height.pfm").string(), m.height);
+    timing["save_debug"] = ms(t0);
+  }
+  timing["total"] = ms(t_all);
+
+  const core::MassResult mass = core::mass_of(m.volume_m3, material, nullptr);
+  nlohmann::ordered_json j;
+  j["volume_m3"] = m.volume_m3;
+  j["volume_prism_m3"] = m.volume_prism_m3;
+  j["mass_kg"] = mass.mass_kg;
+  j["material"] = material.name;
+  j["density_kg_m3"] = material.density_kg_m3;
+  j["max_height_m"] = m.max_height_m;
+  j["mean_height_m"] = m.mean_height_m;
+  j["footprint_area_m2"] = m.footprint_area_m2;
+  j["valid_fraction"] = m.valid_fraction;
+  j["filled_fraction"] = m.filled_fraction;
+  j["camera_height_m"] = m.camera_height_m;
+  j["tilt_deg"] = m.tilt_deg;
+  j["region_px"] = m.region_px;
+  j["region_touches_border"] = m.region_touches_border;
+  j["threshold_m"] = {m.threshold_low_m, m.threshold_high_m};
+  j["disparity_range"] = {mp.min_disp, mp.max_disp};
+  j["timing_ms"] = timing;
+  if (o.json) {
+    std::cout << j.dump(1) << "\n";
+  } else {
+    for (auto it = j.begin(); it != j.end(); ++it) std::cout << it.key() << " " << it.value().dump() << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_measure_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand("measure", "volume and mass of the material in a scene folder (calib.yml, tare/, load/)");
+  c->add_option("SCENE", o->scene, "scene folder")->required();
+  auto* d = c->add_option("--density", o->density, "bulk density, kg/m^3")->check(CLI::Range(1.0, 30000.0));
+  c->add_option("--material", o->material, "material from the table (coarse, medium, fine)")->excludes(d);
+  c->add_flag("--json", o->json, "one JSON object");
+  c->add_option("--save-debug", o->save_debug, "write rectified images and disparity maps to DIR");
+  c->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
+  c->callback([o, &exit_code] {
+    try {
+      exit_code = run(*o);
+    } catch (const core::Error& e) {
+      std::fprintf(stderr, "stereoweighd measure: %s\n", e.what());
+      exit_code = static_cast<int>(e.code());
+    }
+  });
+}
+
+}  // namespace sw::app

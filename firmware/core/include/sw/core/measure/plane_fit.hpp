@@ -1,0 +1,37 @@
+#pragma once
+// Robust plane fit: RANSAC on a subsample, then least squares on the
+// inliers (the reference floor, the box's height and tilt above it).
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace sw::core {
+
+struct Plane3 {
+  Eigen::Vector3d n{0, 0, -1};  // unit normal, pointing towards the camera (n.z < 0 in camera frame)
+  double c = 0;                 // n . X = c for points X on the plane; c < 0: distance to the camera is -c
+  [[nodiscard]] double distance_to_camera() const { return -c; }
+  [[nodiscard]] double height_of(const Eigen::Vector3d& X) const { return n.dot(X) - c; }  // > 0 above (towards the camera)
+};
+
+struct PlaneFitParams {
+  int iterations = 400;
+  double inlier_m = 0.004;       // a point this close to a candidate counts for it
+  std::uint32_t seed = 12345;    // fixed: the same data gives the same plane
+  // The box looks down: the reference is a surface facing the camera, not a
+  // hopper wall. Candidates tilted more than this from the optical axis are
+  // not considered.
+  double max_tilt_deg = 25.0;
+  int neighbourhood_px = 24;        // local triples are drawn from this radius
+  double min_inlier_fraction = 0.02;
+};
+
+// Candidate planes come from triples of points that are close in the image
+// (`pixel`, same order as `pts`): a small floor among hopper walls is found
+// by local triples long before three random points of the whole view all
+// land on it. Returns false when there are fewer than 3 points or no
+// candidate gets min_inlier_fraction of the points.
+bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pixel,
+               const PlaneFitParams& p, Plane3& out, std::vector<std::uint8_t>* inlier = nullptr);
+
+}  // namespace sw::core

@@ -1,0 +1,74 @@
+#include "sw/core/measure/plane_fit.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+namespace sw::core {
+
+bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pixel,
+               const PlaneFitParams& p, Plane3& out, std::vector<std::uint8_t>* inlier) {
+  const std::size_t n = pts.size();
+  if (n < 3 || pixel.size() != n) return false;
+  const double min_cos = std::cos(p.max_tilt_deg * M_PI / 180.0);
+  // grid of point indices, cells of neighbourhood_px
+  const int cell = std::max(4, p.neighbourhood_px);
+  int gw = 1, gh = 1;
+  for (const auto& q : pixel) {
+    gw = std::max(gw, q.x() / cell + 1);
+    gh = std::max(gh, q.y() / cell + 1);
+  }
+  std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(gw) * gh);
+  for (std::size_t q = 0; q < n; ++q)
+    grid[static_cast<std::size_t>(pixel[q].y() / cell) * gw + pixel[q].x() / cell].push_back(static_cast<std::uint32_t>(q));
+  std::mt19937 rng(p.seed);  // std::mt19937 is specified bit for bit: same planes on every platform
+  const std::size_t stride = 1 + n / 20000;  // score on at most ~20k points
+  std::size_t scored = 0;
+  for (std::size_t q = 0; q < n; q += stride) ++scored;
+  std::size_t best = 0;
+  Plane3 cand, best_plane;
+  for (int it = 0; it < p.iterations; ++it) {
+    const std::size_t i = rng() % n;
+    const auto& g = grid[static_cast<std::size_t>(pixel[i].y() / cell) * gw + pixel[i].x() / cell];
+    if (g.size() < 3) continue;
+    const std::size_t j = g[rng() % g.size()], k = g[rng() % g.size()];
+    Eigen::Vector3d nn = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
+    if (nn.norm() < 1e-12) continue;
+    nn.normalize();
+    if (nn.z() > 0) nn = -nn;
+    if (-nn.z() < min_cos) continue;  // a wall, not a floor
+    cand.n = nn;
+    cand.c = nn.dot(pts[i]);
+    std::size_t count = 0;
+    for (std::size_t q = 0; q < n; q += stride) count += std::fabs(cand.height_of(pts[q])) < p.inlier_m ? 1 : 0;
+    if (count > best) {
+      best = count;
+      best_plane = cand;
+    }
+  }
+  if (best < 3 || static_cast<double>(best) < p.min_inlier_fraction * static_cast<double>(scored)) return false;
+  // Least squares on the inliers: the normal is the smallest principal axis.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t m = 0;
+  std::vector<std::uint8_t> in(n, 0);
+  for (std::size_t q = 0; q < n; ++q)
+    if (std::fabs(best_plane.height_of(pts[q])) < p.inlier_m) {
+      in[q] = 1;
+      mean += pts[q];
+      ++m;
+    }
+  mean /= static_cast<double>(m);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t q = 0; q < n; ++q)
+    if (in[q]) cov += (pts[q] - mean) * (pts[q] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d nn = es.eigenvectors().col(0);
+  if (nn.z() > 0) nn = -nn;
+  out.n = nn.normalized();
+  out.c = out.n.dot(mean);
+  if (inlier) *inlier = std::move(in);
+  return true;
+}
+
+}  // namespace sw::core

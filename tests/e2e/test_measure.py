@@ -1,0 +1,127 @@
+"""stereoweighd measure on rendered scenes whose truth comes from the geometry.
+
+The twelve scenes of stereoweigh.sim.catalog (0.8-2.5 m, baselines
+0.06-0.15 m, 3 litres to 2 m^3, floors and hoppers, tilted mounts, the
+weighing paper's lab geometry, a small heap in a large hopper), rendered
+once into build/scenes and measured by the real binary.
+
+Bounds: the volume issue's targets where they are met today (median
+|volume error| <= 0.3 %); where they are not yet, the bound asserted is
+today's measured level, so that a regression fails, and the gap is stated
+in the test and in docs/volume.md (max |volume error| target 1.0 %,
+prism agreement 0.5 %, max height 1 %).
+"""
+
+import concurrent.futures as cf
+import json
+import shutil
+import statistics
+import subprocess
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from stereoweigh.sim import catalog
+
+SCENES = ROOT / "build" / "scenes"
+
+
+@pytest.fixture(scope="session")
+def scene_dirs():
+    names = list(catalog.scenes())
+    with cf.ProcessPoolExecutor(2) as ex:
+        return dict(zip(names, ex.map(catalog.ensure, [SCENES] * len(names), names)))
+
+
+def measure(cmd, scene, *extra):
+    p = subprocess.run([*cmd, "measure", str(scene), "--json", *extra], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)
+
+
+@pytest.fixture(scope="session")
+def results(daemon, scene_dirs):
+    out = {}
+    for name, d in scene_dirs.items():
+        out[name] = (measure([str(daemon)], d), json.loads((d / "truth.json").read_text()))
+    return out
+
+
+def rel(a, b):
+    return 100.0 * (a / b - 1.0)
+
+
+def test_volume_against_truth(results):
+    errs = {n: rel(m["volume_m3"], t["volume_m3"]) for n, (m, t) in results.items()}
+    print("\nvolume error %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
+    assert statistics.median(abs(e) for e in errs.values()) <= 0.3, errs  # the issue's target
+    # target 1.0 %; today the small heap in the 2.2 m hopper is at -2.0 %
+    assert max(abs(e) for e in errs.values()) <= 2.5, errs
+
+
+def test_prism_cross_check_agrees_with_the_grid_integral(results):
+    errs = {n: rel(m["volume_prism_m3"], m["volume_m3"]) for n, (m, t) in results.items()}
+    print("\nprism vs grid %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
+    # target 0.5 %: met by 11 of 12; the 2 m^3 pile's steep sides are at -0.8 %
+    assert sum(abs(e) <= 0.5 for e in errs.values()) >= 11, errs
+    assert max(abs(e) for e in errs.values()) <= 1.0, errs
+
+
+def test_camera_height_and_max_height(results):
+    for n, (m, t) in results.items():
+        assert abs(m["camera_height_m"] / t["spec"]["rig"]["height_m"] - 1) < 0.01, n
+    errs = {n: rel(m["max_height_m"], t["max_height_m"]) for n, (m, t) in results.items()}
+    print("\nmax height %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
+    # target 1 %: met by 5 of 12 today; the others read the apex 1.2-6 % high
+    assert max(abs(e) for e in errs.values()) <= 7.0, errs
+
+
+def test_mass_is_volume_times_density(daemon, scene_dirs):
+    d = scene_dirs["lab-3l"]
+    for extra, density in ((["--material", "coarse"], 1500.0), (["--material", "fine"], 1575.0),
+                           (["--density", "2400"], 2400.0)):
+        m = measure([str(daemon)], d, *extra)
+        assert m["density_kg_m3"] == density
+        assert m["mass_kg"] == m["volume_m3"] * density
+
+
+def test_aarch64_gives_the_same_numbers(daemon, aarch64_cmd, scene_dirs):
+    d = scene_dirs["hopper-1.2m"]
+    a, b = measure([str(daemon)], d), measure(aarch64_cmd, d)
+    for k in a:
+        if k != "timing_ms":
+            assert a[k] == b[k], k
+
+
+def _copy(src, dst):
+    shutil.copytree(src, dst)
+    return dst
+
+
+@pytest.mark.parametrize("case,code", [("missing", 10), ("sizes", 12), ("calib", 12), ("textureless", 14),
+                                       ("unknown-material", 13)])
+def test_bad_scene_gets_a_specific_error_and_no_volume(daemon, scene_dirs, tmp_path, case, code):
+    d = _copy(scene_dirs["lab-3l"], tmp_path / "s")
+    extra = []
+    if case == "missing":
+        (d / "load" / "right.png").unlink()
+    elif case == "sizes":
+        img = cv2.imread(str(d / "load" / "right.png"), cv2.IMREAD_GRAYSCALE)
+        cv2.imwrite(str(d / "load" / "right.png"), img[:-8, :-8])
+    elif case == "calib":
+        for side in ("left", "right"):
+            for part in ("tare", "load"):
+                img = cv2.imread(str(d / part / f"{side}.png"), cv2.IMREAD_GRAYSCALE)
+                cv2.imwrite(str(d / part / f"{side}.png"), cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2)))
+    elif case == "textureless":
+        for part in ("tare", "load"):
+            for side in ("left", "right"):
+                cv2.imwrite(str(d / part / f"{side}.png"), np.full((576, 720), 90, np.uint8))
+    elif case == "unknown-material":
+        extra = ["--material", "unobtainium"]
+    p = subprocess.run([str(daemon), "measure", str(d), "--json", *extra], capture_output=True, text=True)
+    assert p.returncode == code, (p.returncode, p.stderr)
+    assert p.stdout == "", "printed a volume it cannot stand behind"
+    assert p.stderr.startswith("stereoweighd measure: ")

@@ -1,0 +1,78 @@
+// Mass and the porosity rule table, on constructed inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sw/core/image/error.hpp"
+#include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/volume.hpp"
+
+namespace sw::core {
+namespace {
+
+TEST(Materials, DefaultsExistWithSourcesAndUnknownNamesAreRefused) {
+  ASSERT_EQ(default_materials().size(), 3u);
+  for (const auto& m : default_materials()) {
+    EXPECT_GT(m.density_kg_m3, 1000.0);
+    EXPECT_FALSE(m.source.empty());
+  }
+  EXPECT_THROW((void)find_material("unobtainium"), Error);
+}
+
+TEST(Materials, MassIsVolumeTimesDensityWithoutCorrection) {
+  const Material m = find_material("coarse");
+  EXPECT_DOUBLE_EQ(mass_of(0.25, m, nullptr).mass_kg, 0.25 * m.density_kg_m3);
+  SurfaceBlocks b{0.001, 0.1};
+  EXPECT_DOUBLE_EQ(mass_of(0.25, m, &b).mass_kg, 0.25 * m.density_kg_m3);  // no rules: no correction
+}
+
+// Two rules: "small blocks" (A ~ 1 cm^2, P ~ 4 cm) -> correction 0.10,
+// "large blocks" (A ~ 16 cm^2, P ~ 16 cm) -> 0.02 + 10 * A.
+Material with_rules() {
+  Material m{"test", 2000.0, "constructed", {}};
+  m.porosity = {{1e-4, 4e-4, 0.04, 0.04, 0.10, 0.0, 0.0}, {16e-4, 4e-4, 0.16, 0.04, 0.02, 10.0, 0.0}};
+  return m;
+}
+
+TEST(Porosity, EachRuleGovernsItsOwnRegionAndTheyBlendBetween) {
+  const Material m = with_rules();
+  // at the centre of rule 1 the other rule weighs e^-11.5 ~ 1e-5 of it
+  EXPECT_NEAR(porosity_correction(m.porosity, 1e-4, 0.04), 0.10, 1e-5);
+  // at the centre of rule 2: its linear consequent 0.02 + 10 * 16e-4
+  EXPECT_NEAR(porosity_correction(m.porosity, 16e-4, 0.16), 0.02 + 10 * 16e-4, 1e-5);
+  // half way both rules weigh the same: the mean of the two consequents
+  EXPECT_NEAR(porosity_correction(m.porosity, 8.5e-4, 0.10), 0.5 * (0.10 + 0.02 + 10 * 8.5e-4), 1e-12);
+  // far from every rule nothing fires (weights underflow): no correction
+  EXPECT_EQ(porosity_correction(m.porosity, 1.0, 100.0), 0.0);
+}
+
+TEST(Porosity, MassAppliesTheCorrection) {
+  const Material m = with_rules();
+  SurfaceBlocks small{1e-4, 0.04};
+  const MassResult r = mass_of(0.5, m, &small);
+  EXPECT_NEAR(r.correction, 0.10, 1e-5);
+  EXPECT_DOUBLE_EQ(r.mass_kg, 0.5 * 2000.0 * (1.0 - r.correction));
+}
+
+TEST(Measure, OtsuSplitsTwoClusters) {
+  std::vector<float> v;
+  for (int i = 0; i < 1000; ++i) v.push_back(0.001f * static_cast<float>(i % 7));        // floor, 0..6 mm
+  for (int i = 0; i < 300; ++i) v.push_back(0.080f + 0.001f * static_cast<float>(i % 9)); // material 80..88 mm
+  const double t = otsu_threshold(v, 0.0, 0.1);
+  EXPECT_GT(t, 0.006);
+  EXPECT_LT(t, 0.080);
+}
+
+TEST(Measure, FillInvalidInterpolatesAHoleInALinearRamp) {
+  Plane<float> m(32, 16);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 32; ++x) m.at(x, y) = 2.0f + 0.1f * static_cast<float>(x);
+  for (int y = 6; y < 10; ++y)
+    for (int x = 12; x < 18; ++x) m.at(x, y) = std::numeric_limits<float>::infinity();
+  fill_invalid(m);
+  for (int y = 6; y < 10; ++y)
+    for (int x = 12; x < 18; ++x) EXPECT_NEAR(m.at(x, y), 2.0f + 0.1f * static_cast<float>(x), 0.25f) << x << "," << y;
+}
+
+}  // namespace
+}  // namespace sw::core
