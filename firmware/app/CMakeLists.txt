@@ -1,14 +1,29 @@
 # stereoweighd: wires core and hal; owns time, threads and state.
 # Everything but main() is a library, so tests can use the same pieces.
 find_package(Threads REQUIRED)
+# The register map's C++ table, generated from its one declaration.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(SW_MODBUS_MAP_HPP ${CMAKE_BINARY_DIR}/generated/modbus_map.hpp)
+add_custom_command(OUTPUT ${SW_MODBUS_MAP_HPP}
+  COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/gen/modbus_map.py cpp ${SW_MODBUS_MAP_HPP}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modbus/register_map.json ${CMAKE_SOURCE_DIR}/tools/gen/modbus_map.py
+  COMMENT "modbus_map.hpp from register_map.json")
+
 add_library(sw_app STATIC
+  ${SW_MODBUS_MAP_HPP}
+  src/capture.cpp
+  src/modbus_server.cpp
+  src/run_cmd.cpp
+  src/watchdog.cpp
   src/disparity_cmd.cpp
   src/measure_cmd.cpp
+  src/measurer.cpp
   src/thread_pool.cpp
   src/version_cmd.cpp
 )
-target_include_directories(sw_app PUBLIC src)
-target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_version CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads PRIVATE sw_warnings)
+target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
+  PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings)
 
 add_executable(stereoweighd src/main.cpp)
 target_link_libraries(stereoweighd PRIVATE sw_app sw_warnings)

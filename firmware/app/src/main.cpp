@@ -6,6 +6,7 @@
 
 #include "disparity_cmd.hpp"
 #include "measure_cmd.hpp"
+#include "run_cmd.hpp"
 #include "version_cmd.hpp"
 
 int main(int argc, char** argv) {
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   sw::app::add_disparity_command(app, exit_code);
   sw::app::add_measure_command(app, exit_code);
+  sw::app::add_run_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   if (version || app.get_subcommands().empty()) {
     sw::app::print_version(std::cout);

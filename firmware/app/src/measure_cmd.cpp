@@ -18,6 +18,7 @@
 #include "sw/core/measure/materials.hpp"
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
+#include "measurer.hpp"
 #include "thread_pool.hpp"
 
 namespace sw::app {
@@ -46,13 +47,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// The working distances the box is built for: they set the disparity range
-// searched, so no per-scene range has to be configured.
-constexpr double kMinDistanceM = 0.4;
-constexpr double kMaxDistanceM = 10.0;
-// The matcher's census window and border replication make the outermost
-// pixels unreliable; they are treated as unmeasured.
-constexpr int kBorderPx = 4;
 
 struct Options {
   std::string scene, material, save_debug;
@@ -122,8 +116,8 @@ int run(const Options& o) {
 
   auto t0 = Clock::now();
   const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
-  const core::Rectification rect = core::rectify(calib);
-  const core::RemapTable map_l = core::make_remap(calib, rect, 0), map_r = core::make_remap(calib, rect, 1);
+  ThreadPool pool(o.threads);
+  Measurer measurer(calib, pool);
   timing["rectify_maps"] = ms(t0);
 
   t0 = Clock::now();
@@ -135,43 +129,24 @@ int run(const Options& o) {
   timing["load"] = ms(t0);
 
   t0 = Clock::now();
-  core::Gray8 out_l, out_r;
-  const core::Gray8 rtl = core::remap(tl, map_l, &out_l), rtr = core::remap(tr, map_r, &out_r);
-  const core::Gray8 rll = core::remap(ll, map_l), rlr = core::remap(lr, map_r);
-  timing["rectify"] = ms(t0);
-
-  core::MatcherParams mp;
-  const double fb = rect.f * rect.baseline;
-  mp.min_disp = static_cast<int>(std::floor(fb / kMaxDistanceM));
-  mp.max_disp = std::min({static_cast<int>(std::ceil(fb / kMinDistanceM)), rect.width / 2, 1023});
-  if (mp.max_disp <= mp.min_disp + 16) mp.max_disp = mp.min_disp + 16;
-  ThreadPool pool(o.threads);
-  core::SgmWorkspace ws;
+  measurer.set_tare(tl, tr);
+  timing["tare"] = ms(t0);
   t0 = Clock::now();
-  core::MatchResult dt = core::match(rtl, rtr, mp, pool, &ws);
-  core::mask_unseen(dt.disp, out_l, out_r, kBorderPx);
-  timing["disparity_tare"] = ms(t0);
-  t0 = Clock::now();
-  core::MatchResult dl = core::match(rll, rlr, mp, pool, &ws);
-  core::mask_unseen(dl.disp, out_l, out_r, kBorderPx);
-  timing["disparity_load"] = ms(t0);
-
-  t0 = Clock::now();
-  const core::MeasureParams meas;
-  const core::MeasureResult m = core::measure_volume(rect, dt.disp, dl.disp, meas);
-  timing["measure"] = ms(t0);
+  const Measurement meas = measurer.measure(ll, lr, material);
+  for (const auto& [k, v] : meas.times) timing[k] = v;
+  const core::MeasureResult& m = meas.volume;
+  const core::MatcherParams& mp = measurer.matcher_params();
 
   if (!o.save_debug.empty()) {
     t0 = Clock::now();
     fs::create_directories(o.save_debug);
-    write_debug(fs::path(o.save_debug), rll, rlr, dl.disp, mp, m);
-    core::write_pfm((fs::path(o.save_debug) / "disparity_tare.pfm").string(), dt.disp);
+    write_debug(fs::path(o.save_debug), meas.rect_left, meas.rect_right, meas.load_match.disp, mp, m);
     core::write_pfm((fs::path(o.save_debug) / "height.pfm").string(), m.height);
     timing["save_debug"] = ms(t0);
   }
   timing["total"] = ms(t_all);
 
-  const core::MassResult mass = core::mass_of(m.volume_m3, material, nullptr);
+  const core::MassResult& mass = meas.mass;
   nlohmann::ordered_json j;
   j["volume_m3"] = m.volume_m3;
   j["volume_prism_m3"] = m.volume_prism_m3;

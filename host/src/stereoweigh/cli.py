@@ -54,5 +54,45 @@ def sim_scene(kind, seed, out, name, camera_height, baseline, size_m, height_m, 
     click.echo(json.dumps({k: v for k, v in truth.items() if k != "spec"}, indent=1))
 
 
+@main.group()
+def diag() -> None:
+    """Diagnostics of a box."""
+
+
+def _box(modbus: str):
+    from .transport.modbus import ModbusBox
+
+    host, _, port = modbus.partition(":")
+    return ModbusBox(host, int(port or 1502))
+
+
+@diag.command("status")
+@click.option("--modbus", "modbus", required=True, metavar="HOST[:PORT]", help="Modbus TCP address of the box")
+@click.option("--trigger", is_flag=True, help="command a measurement first and wait for it")
+@click.option("--json", "as_json", is_flag=True)
+def diag_status(modbus, trigger, as_json):
+    """Identity, last result, status and fault counters, read over Modbus."""
+    from . import modbus_map as mm
+    from .ops import diag as ops
+    from .transport.modbus import BoxError
+
+    try:
+        with _box(modbus) as box:
+            snap = ops.trigger_and_wait(box) if trigger else ops.status(box)
+    except BoxError as e:
+        click.echo(f"stereoweigh: {e}", err=True)
+        raise SystemExit(e.exit_code)
+    v = snap.values
+    if as_json:
+        click.echo(json.dumps({**v, "status_names": snap.status_names(), "fault": mm.FAULTS.get(v["fault_code"])}))
+        return
+    click.echo(f"{v['vendor']} {v['model']} firmware {v['fw_major']}.{v['fw_minor']}.{v['fw_patch']}, map {v['map_version']}")
+    click.echo(f"measurement {v['seq']}: volume {v['volume_m3']:.6f} m3, mass {v['mass_kg']:.3f} kg, "
+               f"level {v['level_m']:.4f} m, quality {v['quality']:.3f}")
+    click.echo(f"status: {', '.join(snap.status_names()) or '-'}; fault: {mm.FAULTS.get(v['fault_code'])}")
+    counts = {k[6:]: v[k] for k in v if k.startswith("count_")}
+    click.echo("fault counters: " + ", ".join(f"{k} {n}" for k, n in counts.items()))
+
+
 if __name__ == "__main__":
     main()

@@ -1,0 +1,53 @@
+#pragma once
+// One capture: LED on, settle, one trigger pulse to both sensors, two
+// frames, LED off; the timestamp skew is measured, a pair over the limit is
+// discarded and retried within a bounded budget; the LED's duty cycle is
+// limited for heat. All times come from the configuration.
+#include <cstdint>
+
+#include "sw/hal/camera.hpp"
+#include "sw/hal/clock.hpp"
+#include "sw/hal/lines.hpp"
+
+namespace sw::app {
+
+struct CaptureParams {
+  std::int64_t settle_ns = 5'000'000;        // LED on to trigger: the light settles
+  std::int64_t pulse_ns = 100'000;           // trigger pulse; the IMX296 exposes for its low time + 14.26 us
+  std::int64_t timeout_ns = 1'000'000'000;   // frames must arrive within this after the pulse
+  std::int64_t skew_limit_ns = 200'000;      // the two sensor timestamps may differ by this much
+  int retries = 2;                           // extra pairs tried when the skew is over the limit
+  double led_max_duty = 0.5;                 // LED on-time / wall time over the duty window
+  std::int64_t duty_window_ns = 10'000'000'000;
+  int dark_mean = 12;                        // a frame darker than this (mean, 0..255) is refused
+};
+
+enum class CaptureFault { kNone, kTimeout, kSkew, kDark, kFrozen, kLines };
+
+struct CaptureOutcome {
+  CaptureFault fault = CaptureFault::kNone;
+  hal::FramePair pair;
+  int attempts = 0;
+  int skew_discarded = 0;
+  std::int64_t skew_ns = 0;
+};
+
+class CaptureCycle {
+ public:
+  CaptureCycle(hal::CameraPair& cam, hal::Lines& lines, hal::Clock& clock, const CaptureParams& p)
+      : cam_(cam), lines_(lines), clock_(clock), p_(p) {}
+  CaptureOutcome capture();
+
+ private:
+  bool one_pair(hal::FramePair& out, hal::CaptureResult& res);
+  void respect_duty(std::int64_t on_ns);
+  hal::CameraPair& cam_;
+  hal::Lines& lines_;
+  hal::Clock& clock_;
+  CaptureParams p_;
+  std::uint64_t last_sequence_ = 0;
+  bool have_last_ = false;
+  std::int64_t window_start_ = 0, window_on_ns_ = 0;
+};
+
+}  // namespace sw::app

@@ -1,0 +1,70 @@
+#include "measurer.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "sw/core/image/error.hpp"
+
+namespace sw::app {
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+}  // namespace
+
+Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex) : calib_(calib), ex_(ex) {
+  rect_ = core::rectify(calib_);
+  map_l_ = core::make_remap(calib_, rect_, 0);
+  map_r_ = core::make_remap(calib_, rect_, 1);
+  const double fb = rect_.f * rect_.baseline;
+  mp_.min_disp = static_cast<int>(std::floor(fb / kMaxDistanceM));
+  mp_.max_disp = std::min({static_cast<int>(std::ceil(fb / kMinDistanceM)), rect_.width / 2, 1023});
+  if (mp_.max_disp <= mp_.min_disp + 16) mp_.max_disp = mp_.min_disp + 16;
+}
+
+core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, core::Gray8* rl, core::Gray8* rr,
+                                    core::MatchResult* keep) {
+  if (l.width() != r.width() || l.height() != r.height())
+    throw core::Error(core::ErrorCode::kSizeMismatch, "left and right frames differ in size");
+  core::Gray8 out_l, out_r;
+  core::Gray8 a = core::remap(l, map_l_, &out_l), b = core::remap(r, map_r_, &out_r);
+  core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
+  core::mask_unseen(m.disp, out_l, out_r, kBorderPx);
+  core::Disparity d = std::move(m.disp);
+  if (keep) {
+    m.disp = core::Disparity(d.width(), d.height());
+    for (int y = 0; y < d.height(); ++y)
+      for (int x = 0; x < d.width(); ++x) m.disp.at(x, y) = d.at(x, y);
+    *keep = std::move(m);
+  }
+  if (rl) *rl = std::move(a);
+  if (rr) *rr = std::move(b);
+  return d;
+}
+
+void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
+  core::Disparity d = disparity(l, r, nullptr, nullptr, nullptr);
+  // a tare the measurement could not use is refused before it replaces the old one
+  long valid = 0;
+  for (int y = 0; y < d.height(); ++y)
+    for (int x = 0; x < d.width(); ++x) valid += std::isfinite(d.at(x, y)) ? 1 : 0;
+  if (static_cast<double>(valid) < meas_.min_valid_fraction * d.width() * d.height())
+    throw core::Error(core::ErrorCode::kNoTexture, "tare refused: only " +
+                                                       std::to_string(100.0 * static_cast<double>(valid) / (1.0 * d.width() * d.height())) +
+                                                       " % of the view has a disparity");
+  tare_ = std::move(d);
+}
+
+Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const core::Material& material) {
+  Measurement m;
+  auto t0 = Clock::now();
+  const core::Disparity d = disparity(l, r, &m.rect_left, &m.rect_right, &m.load_match);
+  m.times.emplace_back("disparity", ms(t0));
+  t0 = Clock::now();
+  m.volume = core::measure_volume(rect_, tare_, d, meas_);
+  m.times.emplace_back("measure", ms(t0));
+  m.material = material;
+  m.mass = core::mass_of(m.volume.volume_m3, material, nullptr);
+  return m;
+}
+
+}  // namespace sw::app

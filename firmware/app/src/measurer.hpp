@@ -1,0 +1,58 @@
+#pragma once
+// The measuring pipeline as the appliance and the measure command use it:
+// rectification maps made once per calibration, the tare kept between
+// cycles, one measurement per raw frame pair.
+#include <memory>
+#include <string>
+
+#include "sw/core/geometry/calibration.hpp"
+#include "sw/core/geometry/rectification.hpp"
+#include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/volume.hpp"
+#include "sw/core/stereo/matcher.hpp"
+#include "sw/core/util/executor.hpp"
+
+namespace sw::app {
+
+struct Measurement {
+  core::MeasureResult volume;
+  core::MassResult mass;
+  core::Material material;
+  core::MatchResult load_match;          // for diagnostics
+  core::Gray8 rect_left, rect_right;     // rectified load pair
+  core::StageTimes times;
+};
+
+class Measurer {
+ public:
+  Measurer(const core::StereoCalibration& calib, core::Executor& ex);
+
+  // Working distances of the box: they set the disparity range searched.
+  static constexpr double kMinDistanceM = 0.4;
+  static constexpr double kMaxDistanceM = 10.0;
+  // The matcher's census window and border replication make the outermost
+  // pixels unreliable; they are treated as unmeasured.
+  static constexpr int kBorderPx = 4;
+
+  // Throws core::Error (sizes, texture); the previous tare stays in force.
+  void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right);
+  [[nodiscard]] bool has_tare() const { return !tare_.empty(); }
+  // Throws core::Error; nothing of the measurer's state changes then.
+  [[nodiscard]] Measurement measure(const core::Gray8& raw_left, const core::Gray8& raw_right,
+                                    const core::Material& material);
+  [[nodiscard]] const core::MatcherParams& matcher_params() const { return mp_; }
+
+ private:
+  core::Disparity disparity(const core::Gray8& l, const core::Gray8& r, core::Gray8* rl, core::Gray8* rr,
+                            core::MatchResult* keep);
+  core::StereoCalibration calib_;
+  core::Rectification rect_;
+  core::RemapTable map_l_, map_r_;
+  core::MatcherParams mp_;
+  core::MeasureParams meas_;
+  core::Executor& ex_;
+  core::SgmWorkspace ws_;
+  core::Disparity tare_;
+};
+
+}  // namespace sw::app

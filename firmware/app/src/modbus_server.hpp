@@ -1,0 +1,62 @@
+#pragma once
+// Modbus TCP server (libmodbus) for the register map of
+// firmware/app/modbus/register_map.json. Several clients at once (one
+// select() loop); every request is answered under the lock that publish()
+// takes, so one read never mixes two measurements. Writes to holding
+// registers are validated by the owner's handler first: it answers 0 (take
+// it), an exception code (3 illegal value, 6 busy); libmodbus answers
+// exception 2 for addresses outside the map itself.
+#include <modbus.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace sw::app {
+
+struct Published {
+  std::uint32_t seq = 0;
+  std::uint64_t capture_time_ms = 0;
+  float volume_m3 = 0, mass_kg = 0, level_m = 0, quality = 0;
+  std::uint16_t status = 0, fault_code = 0;
+  std::uint32_t count_camera_timeout = 0, count_sync_skew = 0, count_dark_frame = 0, count_frozen_frame = 0,
+                count_measure_failed = 0, measurements_total = 0;
+  std::uint16_t material_index = 0;
+};
+
+class ModbusServer {
+ public:
+  // (holding register address, value) -> 0 or a Modbus exception code.
+  using WriteHandler = std::function<int(int address, std::uint16_t value)>;
+
+  ModbusServer(std::string bind, int port, WriteHandler on_write);
+  ~ModbusServer();
+  ModbusServer(const ModbusServer&) = delete;
+  ModbusServer& operator=(const ModbusServer&) = delete;
+
+  bool start(std::string& error);
+  void stop();
+  void publish(const Published& p);
+  void set_status_bits(std::uint16_t set, std::uint16_t clear);
+  [[nodiscard]] int port() const { return port_; }
+
+ private:
+  void loop();
+  void serve(int fd);
+  std::string bind_;
+  int port_;
+  WriteHandler on_write_;
+  modbus_t* ctx_ = nullptr;
+  modbus_mapping_t* map_ = nullptr;
+  int listen_fd_ = -1;
+  std::mutex mu_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  int wake_[2] = {-1, -1};
+};
+
+}  // namespace sw::app

@@ -1,0 +1,52 @@
+#pragma once
+// Trigger and LED output lines, optional inputs. Backends: "sim" (records
+// every edge with its time; can be told to fail) and, where libgpiod (v1)
+// is found, "gpiod:CHIP:trigger=N,led=M" (not built yet, see the note).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sw/hal/clock.hpp"
+
+namespace sw::hal {
+
+enum class Line { kTrigger, kLed };
+
+struct Edge {
+  Line line;
+  bool value;
+  std::int64_t t_ns;
+};
+
+class Lines {
+ public:
+  virtual ~Lines() = default;
+  // false when the line could not be driven
+  virtual bool set(Line line, bool value) = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+class SimLines final : public Lines {
+ public:
+  explicit SimLines(Clock& clock) : clock_(clock) {}
+  bool set(Line line, bool value) override {
+    if (fail_) return false;
+    edges_.push_back({line, value, clock_.now_ns()});
+    if (edges_.size() > kMaxEdges) edges_.erase(edges_.begin(), edges_.begin() + static_cast<std::ptrdiff_t>(kMaxEdges / 2));
+    return true;
+  }
+  [[nodiscard]] std::string describe() const override { return "sim"; }
+  void set_fail(bool f) { fail_ = f; }
+  [[nodiscard]] const std::vector<Edge>& edges() const { return edges_; }
+
+ private:
+  static constexpr std::size_t kMaxEdges = 4096;  // a bounded log: the daemon runs for months
+  Clock& clock_;
+  std::vector<Edge> edges_;
+  bool fail_ = false;
+};
+
+[[nodiscard]] std::unique_ptr<Lines> make_lines(const std::string& spec, Clock& clock, std::string& error);
+
+}  // namespace sw::hal

@@ -1,0 +1,1 @@
+"""Operations on a box, as plain functions taking the box first."""

@@ -1,0 +1,1 @@
+"""Ways to talk to a box: Modbus (this package), the service port (later)."""

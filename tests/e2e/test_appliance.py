@@ -1,0 +1,251 @@
+"""stereoweighd run: the appliance on replay data and simulated lines,
+read by real Modbus clients (pymodbus, mbpoll) on loopback."""
+
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import threading
+import time
+
+import pytest
+
+from conftest import ROOT
+from stereoweigh import modbus_map as mm
+from stereoweigh.sim import catalog
+from stereoweigh.transport.modbus import ModbusBox, decode
+
+SCENES = ROOT / "build" / "scenes"
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    src = catalog.ensure(SCENES, "lab-3l")
+    dst = tmp_path_factory.mktemp("scene") / "lab-3l"
+    shutil.copytree(src, dst)  # faults.json is written here, never into the cache
+    return dst
+
+
+class Daemon:
+    def __init__(self, cmd, scene, tmp, period=0.5, stall_s=20.0, env=None):
+        self.port = free_port()
+        cfg = {"camera": f"replay:{scene}", "lines": "sim", "calibration": str(scene / "calib.yml"),
+               "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
+               "modbus": {"bind": "127.0.0.1", "port": self.port}, "schedule": {"period_s": period},
+               "capture": {"timeout_ms": 300, "skew_limit_us": 200, "retries": 2}, "material": 1, "threads": 2,
+               "watchdog": {"stall_s": stall_s}}
+        self.config = tmp / f"run-{self.port}.json"
+        self.config.write_text(json.dumps(cfg))
+        self.log = open(tmp / f"run-{self.port}.log", "w")
+        self.proc = subprocess.Popen([*cmd, "run", "--config", str(self.config)], stdout=self.log,
+                                     stderr=subprocess.STDOUT, env={**os.environ, **(env or {})})
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 30:
+            try:
+                socket.create_connection(("127.0.0.1", self.port), timeout=0.2).close()
+                return
+            except OSError:
+                assert self.proc.poll() is None, "daemon exited"
+                time.sleep(0.1)
+        raise AssertionError("daemon did not open its Modbus port")
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(timeout=20)
+        self.log.close()
+        return rc
+
+
+@pytest.fixture
+def daemon_on(daemon, scene, tmp_path):
+    started = []
+
+    def start(**kw):
+        d = Daemon([str(daemon)], scene, tmp_path, **kw)
+        started.append(d)
+        return d
+
+    yield start
+    for d in started:
+        if d.proc.poll() is None:
+            assert d.stop() == 0
+    (scene / "faults.json").unlink(missing_ok=True)
+
+
+def wait_for(box, pred, timeout=20.0):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        s = box.read()
+        if pred(s.values):
+            return s.values
+        time.sleep(0.1)
+    raise AssertionError(f"condition not reached; last: {s.values}")
+
+
+def f32(x):
+    return struct.unpack(">f", struct.pack(">f", x))[0]
+
+
+def test_registers_equal_what_measure_prints(daemon, daemon_on, scene):
+    d = daemon_on()
+    ref = json.loads(subprocess.run([str(daemon), "measure", str(scene), "--json", "--material", "medium"],
+                                    capture_output=True, text=True, check=True).stdout)
+    with ModbusBox("127.0.0.1", d.port) as box:
+        v = wait_for(box, lambda v: v["seq"] >= 1)
+    assert v["vendor"] == "stereoweigh" and v["test_float"] == 123456.0
+    assert v["volume_m3"] == f32(ref["volume_m3"])
+    assert v["mass_kg"] == f32(ref["mass_kg"])
+    assert v["level_m"] == f32(ref["max_height_m"])
+    assert v["status"] & (1 << mm.STATUS_BITS["valid"]) and v["fault_code"] == 0
+
+
+def test_mbpoll_reads_the_test_float_and_the_volume(daemon_on):
+    d = daemon_on()
+    with ModbusBox("127.0.0.1", d.port) as box:
+        wait_for(box, lambda v: v["seq"] >= 1)
+    addr = mm.INPUT["test_float"][0]
+    def poll(*order):
+        # -t 3:float input registers as floats, -0 0-based addresses; -B: most significant word first
+        p = subprocess.run(["mbpoll", "-m", "tcp", "-p", str(d.port), "-a", "1", "-0", "-t", "3:float", *order,
+                            "-r", str(addr), "-c", "1", "-1", "127.0.0.1"], capture_output=True, text=True, timeout=20)
+        assert p.returncode == 0, p.stdout + p.stderr
+        return re.search(rf"^\[{addr}\]:\s+(\S+)$", p.stdout, re.M).group(1)
+
+    assert poll("-B") == "123456"   # the documented word order
+    assert poll() != "123456"       # the other one does not read it: the check is real
+
+
+def test_exceptions_02_03_06_from_a_real_client(daemon_on, scene):
+    d = daemon_on(period=0)
+    with ModbusBox("127.0.0.1", d.port) as box:
+        c = box.client
+        r = c.read_input_registers(mm.INPUT_REGISTERS - 1, count=4, slave=1)
+        assert r.isError() and r.exception_code == 2
+        r = c.write_register(mm.HOLDING["command"][0], 99, slave=1)
+        assert r.isError() and r.exception_code == 3
+        r = c.write_register(mm.HOLDING["material"][0], 7, slave=1)
+        assert r.isError() and r.exception_code == 3
+        # a slow camera keeps the next measurement running for 3 s
+        (scene / "faults.json").write_text(json.dumps({"delay_ms": 3000}))
+        assert not c.write_register(mm.HOLDING["command"][0], mm.COMMANDS["trigger"], slave=1).isError()
+        wait_for(box, lambda v: v["status"] & (1 << mm.STATUS_BITS["measuring"]), timeout=5)
+        r = c.write_register(mm.HOLDING["command"][0], mm.COMMANDS["take_tare"], slave=1)
+        assert r.isError() and r.exception_code == 6
+        (scene / "faults.json").unlink()
+
+
+@pytest.mark.parametrize("fault,bit,code,counter", [
+    ({"timeout": True}, "camera_timeout", 1, "count_camera_timeout"),
+    ({"skew_us": 800}, "sync_skew", 2, "count_sync_skew"),
+    ({"black": True}, "dark_frame", 3, "count_dark_frame"),
+    ({"frozen": True}, "frozen_frame", 4, "count_frozen_frame"),
+])
+def test_faults_are_reported_counted_and_cleared_by_themselves(daemon_on, scene, fault, bit, code, counter):
+    d = daemon_on(period=0.3)
+    with ModbusBox("127.0.0.1", d.port) as box:
+        first = wait_for(box, lambda v: v["seq"] >= 1)
+        (scene / "faults.json").write_text(json.dumps(fault))
+        v = wait_for(box, lambda v: v["fault_code"] == code and v[counter] >= 1)
+        assert v["status"] & (1 << mm.STATUS_BITS[bit]) and v["status"] & (1 << mm.STATUS_BITS["fault"])
+        assert v["volume_m3"] == first["volume_m3"], "the last good result stays in force"
+        (scene / "faults.json").unlink()
+        seq = v["seq"]
+        v = wait_for(box, lambda v: v["seq"] > seq and v["fault_code"] == 0)
+        assert not v["status"] & (1 << mm.STATUS_BITS[bit]) and v[counter] >= 1
+    assert d.proc.poll() is None
+
+
+def test_watchdog_pings_stop_while_a_measurement_stalls(daemon, scene, tmp_path):
+    sock_path = str(tmp_path / "notify.sock")
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    s.bind(sock_path)
+    s.settimeout(0.1)
+    d = Daemon([str(daemon)], scene, tmp_path, period=0.2, stall_s=1.0,
+               env={"NOTIFY_SOCKET": sock_path, "WATCHDOG_USEC": "200000"})
+
+    def collect(seconds):
+        msgs, t0 = [], time.monotonic()
+        while time.monotonic() - t0 < seconds:
+            try:
+                msgs.append(s.recv(4096).decode())
+            except socket.timeout:
+                pass
+        return msgs
+
+    try:
+        first = collect(2.0)
+        assert any("READY=1" in m for m in first)
+        assert sum("WATCHDOG=1" in m for m in first) >= 5
+        (scene / "faults.json").write_text(json.dumps({"delay_ms": 6000}))  # the loop blocks in capture
+        collect(2.0)  # the stall limit (1 s) runs out
+        assert sum("WATCHDOG=1" in m for m in collect(2.0)) == 0
+        (scene / "faults.json").unlink()
+        assert sum("WATCHDOG=1" in m for m in collect(6.0)) >= 3
+    finally:
+        (scene / "faults.json").unlink(missing_ok=True)
+        assert d.stop() == 0
+        assert any("STOPPING=1" in m for m in collect(0.5))
+        s.close()
+
+
+def test_four_clients_at_10hz_see_no_failed_request_and_no_torn_read(daemon_on):
+    seconds = float(os.environ.get("SW_SOAK_S", "60"))
+    d = daemon_on(period=1.0)
+    stats = {"ok": 0, "failed": 0, "torn": 0}
+    lock = threading.Lock()
+
+    def client():
+        with ModbusBox("127.0.0.1", d.port) as box:
+            t0 = time.monotonic()
+            while time.monotonic() - t0 < seconds:
+                r = box.client.read_input_registers(0, count=mm.INPUT_REGISTERS, slave=1)
+                with lock:
+                    if r.isError():
+                        stats["failed"] += 1
+                    else:
+                        v = decode(r.registers)
+                        stats["ok"] += 1
+                        stats["torn"] += v["seq"] != v["seq_end"]
+                time.sleep(0.1)
+
+    ts = [threading.Thread(target=client) for _ in range(4)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    with ModbusBox("127.0.0.1", d.port) as box:
+        total = box.read().values["measurements_total"]
+    print(f"\n4 clients x {seconds:.0f} s: {stats}, measurements {total}")
+    assert stats["failed"] == 0 and stats["torn"] == 0
+    assert stats["ok"] >= 4 * seconds * 10 * 0.8
+    assert total >= seconds * 0.8 - 1
+
+
+def test_a_bad_config_is_refused_with_the_key_named(daemon, tmp_path):
+    cfg = tmp_path / "bad.json"
+    cfg.write_text(json.dumps({"camera": "replay:/nowhere", "calibration": "x", "modbus": {"port": 0}, "colour": 1}))
+    p = subprocess.run([str(daemon), "run", "--config", str(cfg)], capture_output=True, text=True, timeout=20)
+    assert p.returncode == 20 and "unknown key 'colour'" in p.stdout + p.stderr
+
+
+def test_the_aarch64_daemon_under_qemu_publishes_the_same_numbers(daemon, aarch64_cmd, scene, tmp_path):
+    ref = json.loads(subprocess.run([str(daemon), "measure", str(scene), "--json", "--material", "medium"],
+                                    capture_output=True, text=True, check=True).stdout)
+    d = Daemon(aarch64_cmd, scene, tmp_path, period=0)
+    try:
+        with ModbusBox("127.0.0.1", d.port) as box:
+            box.write("command", mm.COMMANDS["trigger"])
+            v = wait_for(box, lambda v: v["seq"] >= 1, timeout=120)
+        assert v["volume_m3"] == f32(ref["volume_m3"]) and v["mass_kg"] == f32(ref["mass_kg"])
+    finally:
+        assert d.stop() == 0
