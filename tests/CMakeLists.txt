@@ -8,6 +8,7 @@ add_executable(sw_unit_tests
   unit/test_measure.cpp
   unit/test_pfm_png.cpp
   unit/test_simd_target.cpp
+  unit/test_capture.cpp
   unit/test_clock.cpp
 )
 target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings)

@@ -1,3 +1,4 @@
+include(GNUInstallDirs)
 # stereoweighd: wires core and hal; owns time, threads and state.
 # Everything but main() is a library, so tests can use the same pieces.
 find_package(Threads REQUIRED)
@@ -27,4 +28,4 @@ target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_version CLI11::CLI11 nlohm
 
 add_executable(stereoweighd src/main.cpp)
 target_link_libraries(stereoweighd PRIVATE sw_app sw_warnings)
-install(TARGETS stereoweighd RUNTIME DESTINATION bin)
+install(TARGETS stereoweighd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,6 @@
 # sw_hal: the box's hardware behind small interfaces, each with a real and a
-# simulated backend. No science here.
+# simulated backend. No science here. Real backends are built whenever
+# their library is found.
 add_library(sw_hal STATIC
   src/clock.cpp
   src/lines.cpp
@@ -7,3 +8,8 @@ add_library(sw_hal STATIC
 )
 target_include_directories(sw_hal PUBLIC include)
 target_link_libraries(sw_hal PUBLIC sw_core PRIVATE nlohmann_json::nlohmann_json sw_warnings)
+if(GPIOD_FOUND)
+  target_sources(sw_hal PRIVATE src/gpiod_lines.cpp)
+  target_compile_definitions(sw_hal PRIVATE SW_HAVE_GPIOD=1)
+  target_link_libraries(sw_hal PRIVATE PkgConfig::GPIOD)
+endif()

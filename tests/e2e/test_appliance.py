@@ -249,3 +249,55 @@ def test_the_aarch64_daemon_under_qemu_publishes_the_same_numbers(daemon, aarch6
         assert v["volume_m3"] == f32(ref["volume_m3"]) and v["mass_kg"] == f32(ref["mass_kg"])
     finally:
         assert d.stop() == 0
+
+
+def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon, scene, tmp_path):
+    a, b = tmp_path / "box-tty", tmp_path / "plc-tty"
+    socat = subprocess.Popen(["socat", f"pty,raw,echo=0,link={a}", f"pty,raw,echo=0,link={b}"])
+    try:
+        t0 = time.monotonic()
+        while not (a.exists() and b.exists()) and time.monotonic() - t0 < 10:
+            time.sleep(0.05)
+        port = free_port()
+        cfg = {"camera": f"replay:{scene}", "calibration": str(scene / "calib.yml"),
+               "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
+               "modbus": {"bind": "127.0.0.1", "port": port,
+                          # 8N1: pseudo-terminals here refuse parity bits (tcsetattr EINVAL)
+                          "rtu": {"device": str(a), "baud": 19200, "parity": "N", "stop_bits": 1, "slave_id": 7}},
+               "schedule": {"period_s": 0.5}}
+        (tmp_path / "rtu.json").write_text(json.dumps(cfg))
+        proc = subprocess.Popen([str(daemon), "run", "--config", str(tmp_path / "rtu.json")])
+        try:
+            from pymodbus.client import ModbusSerialClient
+
+            t0 = time.monotonic()
+            while time.monotonic() - t0 < 20:
+                try:
+                    socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+                    break
+                except OSError:
+                    assert proc.poll() is None, "daemon exited"
+                    time.sleep(0.1)
+            c = ModbusSerialClient(str(b), baudrate=19200, parity="N", stopbits=1, bytesize=8, timeout=1)
+            assert c.connect()
+            v = None
+            for _ in range(100):
+                r = c.read_input_registers(0, count=mm.INPUT_REGISTERS, slave=7)
+                if not r.isError():
+                    v = decode(r.registers)
+                    if v["seq"] >= 1:
+                        break
+                time.sleep(0.2)
+            assert v and v["test_float"] == 123456.0 and v["seq"] >= 1
+            with ModbusBox("127.0.0.1", port) as box:  # the same measurement over TCP
+                w = box.read().values
+            assert v["volume_m3"] == w["volume_m3"] or v["seq"] != w["seq"]
+            r = c.read_input_registers(0, count=4, slave=8)  # another slave id: no answer
+            assert r.isError()
+            c.close()
+        finally:
+            proc.send_signal(signal.SIGTERM)
+            assert proc.wait(timeout=20) == 0
+    finally:
+        socat.terminate()
+        socat.wait()

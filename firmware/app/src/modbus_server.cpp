@@ -78,11 +78,42 @@ bool ModbusServer::start(std::string& error) {
   return true;
 }
 
+bool ModbusServer::start_rtu(const Rtu& r, std::string& error) {
+  rtu_ = modbus_new_rtu(r.device.c_str(), r.baud, r.parity, 8, r.stop_bits);
+  if (!rtu_) {
+    error = "modbus rtu: bad serial settings for " + r.device;
+    return false;
+  }
+  modbus_set_slave(rtu_, r.slave_id);
+  if (modbus_connect(rtu_) != 0) {
+    error = "modbus rtu: cannot open " + r.device + ": " + modbus_strerror(errno);
+    modbus_free(rtu_);
+    rtu_ = nullptr;
+    return false;
+  }
+  if (r.rs485 && modbus_rtu_set_serial_mode(rtu_, MODBUS_RTU_RS485) != 0)
+    error = "modbus rtu: RS-485 mode not available on " + r.device + " (" + modbus_strerror(errno) + ")";
+  // a short receive timeout lets the thread notice stop()
+  modbus_set_indication_timeout(rtu_, 0, 200000);
+  rtu_thread_ = std::thread([this] { rtu_loop(); });
+  return true;
+}
+
+void ModbusServer::rtu_loop() {
+  while (!stop_) serve(rtu_, -1);
+}
+
 void ModbusServer::stop() {
+  stop_ = true;
   if (thread_.joinable()) {
-    stop_ = true;
     (void)!write(wake_[1], "x", 1);
     thread_.join();
+  }
+  if (rtu_thread_.joinable()) rtu_thread_.join();
+  if (rtu_) {
+    modbus_close(rtu_);
+    modbus_free(rtu_);
+    rtu_ = nullptr;
   }
   if (listen_fd_ >= 0) close(listen_fd_);
   listen_fd_ = -1;
@@ -125,12 +156,12 @@ void ModbusServer::set_status_bits(std::uint16_t set, std::uint16_t clear) {
   s = static_cast<std::uint16_t>((s | set) & ~clear);
 }
 
-void ModbusServer::serve(int fd) {
+void ModbusServer::serve(modbus_t* ctx, int fd) {
   std::uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
-  modbus_set_socket(ctx_, fd);
-  const int rc = modbus_receive(ctx_, q);
+  if (fd >= 0) modbus_set_socket(ctx, fd);
+  const int rc = modbus_receive(ctx, q);
   if (rc <= 0) return;
-  const int h = modbus_get_header_length(ctx_);
+  const int h = modbus_get_header_length(ctx);
   const int fc = q[h];
   const int addr = q[h + 1] << 8 | q[h + 2];
   // Writes to holding registers are validated (and acted on) by the owner
@@ -143,14 +174,14 @@ void ModbusServer::serve(int fd) {
         const auto v = static_cast<std::uint16_t>(q[first_value + 2 * k] << 8 | q[first_value + 2 * k + 1]);
         const int ex = on_write_(addr + k, v);
         if (ex != 0) {
-          modbus_reply_exception(ctx_, q, static_cast<unsigned>(ex));
+          modbus_reply_exception(ctx, q, static_cast<unsigned>(ex));
           return;
         }
       }
     }
   }
   std::lock_guard lk(mu_);
-  modbus_reply(ctx_, q, rc, map_);
+  modbus_reply(ctx, q, rc, map_);
   map_->tab_registers[mm::kHr_command] = 0;  // commands read back 0
 }
 
@@ -189,7 +220,7 @@ void ModbusServer::loop() {
         clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));
         continue;
       }
-      serve(fd);
+      serve(ctx_, fd);
       ++i;
     }
   }

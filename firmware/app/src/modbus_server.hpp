@@ -39,6 +39,17 @@ class ModbusServer {
   ModbusServer& operator=(const ModbusServer&) = delete;
 
   bool start(std::string& error);
+  // Also serve Modbus RTU on a serial device (RS-485 mode where the driver
+  // supports TIOCSRS485; a pseudo-terminal does not, and that is fine).
+  struct Rtu {
+    std::string device;
+    int baud = 19200;
+    char parity = 'E';
+    int stop_bits = 1;
+    int slave_id = 1;
+    bool rs485 = false;
+  };
+  bool start_rtu(const Rtu& rtu, std::string& error);
   void stop();
   void publish(const Published& p);
   void set_status_bits(std::uint16_t set, std::uint16_t clear);
@@ -46,7 +57,8 @@ class ModbusServer {
 
  private:
   void loop();
-  void serve(int fd);
+  void rtu_loop();
+  void serve(modbus_t* ctx, int fd);
   std::string bind_;
   int port_;
   WriteHandler on_write_;
@@ -54,7 +66,8 @@ class ModbusServer {
   modbus_mapping_t* map_ = nullptr;
   int listen_fd_ = -1;
   std::mutex mu_;
-  std::thread thread_;
+  std::thread thread_, rtu_thread_;
+  modbus_t* rtu_ = nullptr;
   std::atomic<bool> stop_{false};
   int wake_[2] = {-1, -1};
 };

@@ -43,6 +43,7 @@ struct Config {
   std::string camera = "replay:", lines = "sim", calibration, tare_left, tare_right;
   std::string bind = "127.0.0.1";
   int port = 1502;
+  ModbusServer::Rtu rtu;  // device empty: no RTU
   double period_s = 0;  // 0: on command only
   CaptureParams capture;
   int material = 1;
@@ -79,8 +80,19 @@ Config load_config(const std::string& path) {
       c.tare_right = j["tare"].at("right").get<std::string>();
     }
     if (j.contains("modbus")) {
-      c.bind = j["modbus"].value("bind", c.bind);
-      c.port = j["modbus"].value("port", c.port);
+      const auto& m = j["modbus"];
+      c.bind = m.value("bind", c.bind);
+      c.port = m.value("port", c.port);
+      if (m.contains("rtu")) {
+        const auto& r = m["rtu"];
+        c.rtu.device = r.at("device").get<std::string>();
+        c.rtu.baud = r.value("baud", c.rtu.baud);
+        const std::string par = r.value("parity", std::string("E"));
+        c.rtu.parity = par.empty() ? 'E' : par[0];
+        c.rtu.stop_bits = r.value("stop_bits", c.rtu.stop_bits);
+        c.rtu.slave_id = r.value("slave_id", c.rtu.slave_id);
+        c.rtu.rs485 = r.value("rs485", false);
+      }
     }
     if (j.contains("schedule")) c.period_s = j["schedule"].value("period_s", 0.0);
     if (j.contains("capture")) {
@@ -102,6 +114,12 @@ Config load_config(const std::string& path) {
     if (!ok) throw core::Error(core::ErrorCode::kInvalidArgument, path + ": " + what);
   };
   range(c.port > 0 && c.port < 65536, "modbus.port must be 1..65535");
+  if (!c.rtu.device.empty()) {
+    range(c.rtu.parity == 'N' || c.rtu.parity == 'E' || c.rtu.parity == 'O', "modbus.rtu.parity must be N, E or O");
+    range(c.rtu.stop_bits == 1 || c.rtu.stop_bits == 2, "modbus.rtu.stop_bits must be 1 or 2");
+    range(c.rtu.slave_id >= 1 && c.rtu.slave_id <= 247, "modbus.rtu.slave_id must be 1..247");
+    range(c.rtu.baud >= 1200 && c.rtu.baud <= 921600, "modbus.rtu.baud must be 1200..921600");
+  }
   range(c.period_s >= 0 && c.period_s <= 86400, "schedule.period_s must be 0..86400");
   range(c.capture.retries >= 0 && c.capture.retries <= 10, "capture.retries must be 0..10");
   range(c.capture.led_max_duty > 0 && c.capture.led_max_duty <= 1, "capture.led_max_duty must be in (0, 1]");
@@ -138,6 +156,12 @@ class Appliance {
     pub_.material_index = static_cast<std::uint16_t>(c_.material);
     server_ = std::make_unique<ModbusServer>(c_.bind, c_.port, [this](int a, std::uint16_t v) { return on_write(a, v); });
     if (!server_->start(err)) return fail(kExitModbus, err);
+    if (!c_.rtu.device.empty()) {
+      if (!server_->start_rtu(c_.rtu, err)) return fail(kExitModbus, err);
+      if (!err.empty()) spdlog::warn("{}", err);
+      spdlog::info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", c_.rtu.device, c_.rtu.baud, c_.rtu.parity,
+                   c_.rtu.stop_bits, c_.rtu.slave_id);
+    }
     publish_status();
     spdlog::info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
                  lines_->describe(), c_.bind, c_.port, c_.period_s);

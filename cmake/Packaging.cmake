@@ -1,0 +1,30 @@
+# The .deb: `cmake --build --preset host --target package` (amd64) or
+# `--preset aarch64` (arm64, for the box). Contents are checked by
+# tests/e2e/test_package.py.
+include(GNUInstallDirs)
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/stereoweighd.service DESTINATION lib/systemd/system)
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/stereoweighd.conf DESTINATION /etc/stereoweigh)
+install(FILES ${CMAKE_SOURCE_DIR}/packaging/60-stereoweigh.rules DESTINATION lib/udev/rules.d)
+install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/docs/modbus.md ${CMAKE_SOURCE_DIR}/docs/volume.md
+              ${CMAKE_SOURCE_DIR}/docs/disparity.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${CMAKE_SOURCE_DIR}/hw/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME hardware.md)
+install(FILES ${CMAKE_SOURCE_DIR}/hw/stereoweigh-overlay.dts DESTINATION ${CMAKE_INSTALL_DATADIR}/stereoweigh)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME stereoweigh)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "stereoweigh maintainers <maintainers@stereoweigh.invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "stereo-vision weigher: volume and mass over Modbus")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+else()
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE amd64)
+endif()
+# Named explicitly: dpkg-shlibdeps cannot read arm64 binaries on the build host.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "libopencv-core406, libopencv-imgproc406, libpng16-16, libmodbus5, libgpiod2, libsystemd0, libspdlog1.10, libfmt9")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_SOURCE_DIR}/packaging/conffiles")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+include(CPack)

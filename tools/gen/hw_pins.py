@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""From hw/pins.json, the one pin map: the device-tree overlay and the lines
+spec of the default configuration.
+
+  hw_pins.py dts OUT.dts     (hw/stereoweigh-overlay.dts, committed; a test checks it and compiles it with dtc)
+  hw_pins.py spec            (prints gpiod:CHIP:trigger=N,led=M)
+"""
+
+import json
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PINS = json.loads((ROOT / "hw" / "pins.json").read_text())
+FUNC = {"in": 0, "out": 1}          # brcm,function: 0 input, 1 output
+PULL = {"none": 0, "down": 1, "up": 2}  # brcm,pull
+
+
+def dts():
+    lines = PINS["lines"]
+    pins = " ".join(str(p["gpio"]) for p in lines)
+    funcs = " ".join(str(FUNC[p["dir"]]) for p in lines)
+    pulls = " ".join(str(PULL[p["pull"]]) for p in lines)
+    names = ", ".join(f"{p['name']}=GPIO{p['gpio']}" for p in lines)
+    return f"""// Generated from hw/pins.json by tools/gen/hw_pins.py; do not edit.
+// stereoweigh lines: {names}; RS-485 on UART0 with RTS as driver enable.
+/dts-v1/;
+/plugin/;
+
+/ {{
+\tcompatible = "brcm,bcm2711", "brcm,bcm2712";
+
+\tfragment@0 {{
+\t\ttarget = <&gpio>;
+\t\t__overlay__ {{
+\t\t\tstereoweigh_pins: stereoweigh_pins {{
+\t\t\t\tbrcm,pins = <{pins}>;
+\t\t\t\tbrcm,function = <{funcs}>;
+\t\t\t\tbrcm,pull = <{pulls}>;
+\t\t\t}};
+\t\t}};
+\t}};
+
+\tfragment@1 {{
+\t\ttarget = <&uart0>;
+\t\t__overlay__ {{
+\t\t\tpinctrl-names = "default";
+\t\t\tpinctrl-0 = <&uart0_pins &uart0_ctsrts_pins>;
+\t\t\tlinux,rs485-enabled-at-boot-time;
+\t\t\tstatus = "okay";
+\t\t}};
+\t}};
+}};
+"""
+
+
+def spec():
+    by = {p["name"]: p["gpio"] for p in PINS["lines"]}
+    return f"gpiod:{PINS['gpiochip']}:trigger={by['trigger']},led={by['led']}"
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "dts":
+        pathlib.Path(sys.argv[2]).write_text(dts())
+    else:
+        print(spec())
