@@ -301,3 +301,39 @@ def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon, scene, tmp_path):
     finally:
         socat.terminate()
         socat.wait()
+
+
+def test_a_measurement_follows_the_hopper_gate_closing(daemon, scene, tmp_path):
+    inputs = tmp_path / "inputs.json"
+    port = free_port()
+    cfg = {"camera": f"replay:{scene}", "lines": f"sim:inputs={inputs}", "calibration": str(scene / "calib.yml"),
+           "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
+           "modbus": {"bind": "127.0.0.1", "port": port}, "schedule": {"period_s": 0, "on_gate_closed": True},
+           "log": {"level": "warn", "modules": {"capture": "info"}}}
+    (tmp_path / "gate.json").write_text(json.dumps(cfg))
+    log = open(tmp_path / "gate.log", "w")
+    proc = subprocess.Popen([str(daemon), "run", "--config", str(tmp_path / "gate.json")], stdout=log, stderr=log)
+    try:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 20:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+                break
+            except OSError:
+                time.sleep(0.1)
+        with ModbusBox("127.0.0.1", port) as box:
+            time.sleep(1.0)
+            assert box.read().values["seq"] == 0  # no period, no command: nothing yet
+            for n in (1, 2):
+                inputs.write_text(json.dumps({"gate_closed": True}))
+                wait_for(box, lambda v: v["seq"] == n)
+                inputs.write_text(json.dumps({"gate_closed": False}))
+                time.sleep(0.6)
+                assert box.read().values["seq"] == n  # an open gate does not measure
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=20) == 0
+        log.close()
+    text = (tmp_path / "gate.log").read_text()
+    assert "hopper gate closed" in text          # capture logs at info, as configured
+    assert "stereoweighd running" not in text    # app logs only warnings, as configured

@@ -40,6 +40,12 @@ def test_deb_contents(preset, arch, tmp_path):
                                            capture_output=True, text=True, check=True).stdout.strip()
 
 
+def test_default_config_is_generated_from_the_pin_map(tmp_path):
+    out = tmp_path / "c.conf"
+    subprocess.run([sys.executable, str(ROOT / "tools" / "gen" / "hw_pins.py"), "conf", str(out)], check=True)
+    assert out.read_text() == (ROOT / "packaging" / "stereoweighd.conf").read_text()
+
+
 def test_overlay_is_generated_from_the_pin_map_and_compiles(tmp_path):
     out = tmp_path / "o.dts"
     subprocess.run([sys.executable, str(ROOT / "tools" / "gen" / "hw_pins.py"), "dts", str(out)], check=True)

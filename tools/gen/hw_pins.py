@@ -3,7 +3,8 @@
 spec of the default configuration.
 
   hw_pins.py dts OUT.dts     (hw/stereoweigh-overlay.dts, committed; a test checks it and compiles it with dtc)
-  hw_pins.py spec            (prints gpiod:CHIP:trigger=N,led=M)
+  hw_pins.py spec            (prints gpiod:CHIP:trigger=N,led=M,gate=K,service=L)
+  hw_pins.py conf OUT        (packaging/stereoweighd.conf, the box's default configuration; committed, checked)
 """
 
 import json
@@ -56,11 +57,27 @@ def dts():
 
 def spec():
     by = {p["name"]: p["gpio"] for p in PINS["lines"]}
-    return f"gpiod:{PINS['gpiochip']}:trigger={by['trigger']},led={by['led']}"
+    return (f"gpiod:{PINS['gpiochip']}:trigger={by['trigger']},led={by['led']},"
+            f"gate={by['gate_closed']},service={by['service']}")
+
+
+def conf():
+    cfg = {"camera": "libcamera:0,1:exposure_us=2000,gain=1.0,width=1456,height=1088", "lines": spec(),
+           "calibration": "/var/lib/stereoweigh/calib.yml",
+           "modbus": {"bind": "0.0.0.0", "port": 502,
+                      "rtu": {"device": PINS["uart"]["device"], "baud": 19200, "parity": "E", "stop_bits": 1,
+                              "slave_id": 1, "rs485": True}},
+           "schedule": {"period_s": 5.0, "on_gate_closed": True},
+           "capture": {"settle_ms": 5, "pulse_us": 100, "timeout_ms": 1000, "skew_limit_us": 200, "retries": 2,
+                       "led_max_duty": 0.5},
+           "material": 1, "threads": 4, "watchdog": {"stall_s": 20}, "log": {"level": "info"}}
+    return json.dumps(cfg, indent=1) + "\n"
 
 
 if __name__ == "__main__":
     if sys.argv[1] == "dts":
         pathlib.Path(sys.argv[2]).write_text(dts())
+    elif sys.argv[1] == "conf":
+        pathlib.Path(sys.argv[2]).write_text(conf())
     else:
         print(spec())

@@ -4,6 +4,7 @@
 #include "run_cmd.hpp"
 
 #include <signal.h>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <set>
 #include <mutex>
@@ -45,10 +47,13 @@ struct Config {
   int port = 1502;
   ModbusServer::Rtu rtu;  // device empty: no RTU
   double period_s = 0;  // 0: on command only
+  bool on_gate_closed = false;  // measure when the hopper gate input closes
   CaptureParams capture;
   int material = 1;
   int threads = 2;
   double stall_s = 20;
+  std::string log_level = "info";
+  std::map<std::string, std::string> module_levels;  // e.g. {"modbus": "debug"}
 };
 
 // Validated at start: unknown keys and values out of range are refused
@@ -63,7 +68,7 @@ Config load_config(const std::string& path) {
     throw core::Error(core::ErrorCode::kFormat, path + ": not JSON: " + e.what());
   }
   const std::set<std::string> known = {"camera", "lines", "calibration", "tare", "modbus", "schedule", "capture",
-                                       "material", "threads", "watchdog"};
+                                       "material", "threads", "watchdog", "log"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) throw core::Error(core::ErrorCode::kFormat, path + ": unknown key '" + it.key() + "'");
   Config c;
@@ -94,7 +99,16 @@ Config load_config(const std::string& path) {
         c.rtu.rs485 = r.value("rs485", false);
       }
     }
-    if (j.contains("schedule")) c.period_s = j["schedule"].value("period_s", 0.0);
+    if (j.contains("schedule")) {
+      c.period_s = j["schedule"].value("period_s", 0.0);
+      c.on_gate_closed = j["schedule"].value("on_gate_closed", false);
+    }
+    if (j.contains("log")) {
+      c.log_level = j["log"].value("level", c.log_level);
+      if (j["log"].contains("modules"))
+        for (auto it = j["log"]["modules"].begin(); it != j["log"]["modules"].end(); ++it)
+          c.module_levels[it.key()] = it.value().get<std::string>();
+    }
     if (j.contains("capture")) {
       const auto& k = j["capture"];
       c.capture.settle_ns = static_cast<std::int64_t>(k.value("settle_ms", 5.0) * 1e6);
@@ -127,10 +141,29 @@ Config load_config(const std::string& path) {
   range(c.material >= mm::kMaterialMin && c.material <= mm::kMaterialMax, "material must be 0..2");
   range(c.threads >= 1 && c.threads <= 64, "threads must be 1..64");
   range(c.stall_s > 0, "watchdog.stall_s must be > 0");
+  for (const auto& [m, lv] : c.module_levels) {
+    range(m == "app" || m == "capture" || m == "measure" || m == "modbus", "log.modules: unknown module '" + m + "'");
+    range(spdlog::level::from_str(lv) != spdlog::level::off || lv == "off", "log level '" + lv + "' unknown");
+  }
+  range(spdlog::level::from_str(c.log_level) != spdlog::level::off || c.log_level == "off", "log.level unknown");
   return c;
 }
 
 std::atomic<bool> g_stop{false};
+
+// One logger per module, to stderr (journald reads it), levels from the config.
+std::shared_ptr<spdlog::logger> module_logger(const std::string& name) {
+  auto l = spdlog::get(name);
+  return l ? l : spdlog::stderr_logger_mt(name);
+}
+
+void apply_log_levels(const Config& c) {
+  for (const char* m : {"app", "capture", "measure", "modbus"}) {
+    auto l = module_logger(m);
+    const auto it = c.module_levels.find(m);
+    l->set_level(spdlog::level::from_str(it != c.module_levels.end() ? it->second : c.log_level));
+  }
+}
 
 class Appliance {
  public:
@@ -149,7 +182,7 @@ class Appliance {
       try {
         measurer_->set_tare(core::read_png_gray(c_.tare_left), core::read_png_gray(c_.tare_right));
       } catch (const core::Error& e) {
-        spdlog::warn("tare from the configuration refused: {}", e.what());
+        log_measure_->warn("tare from the configuration refused: {}", e.what());
       }
     }
     capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, c_.capture);
@@ -158,24 +191,24 @@ class Appliance {
     if (!server_->start(err)) return fail(kExitModbus, err);
     if (!c_.rtu.device.empty()) {
       if (!server_->start_rtu(c_.rtu, err)) return fail(kExitModbus, err);
-      if (!err.empty()) spdlog::warn("{}", err);
-      spdlog::info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", c_.rtu.device, c_.rtu.baud, c_.rtu.parity,
+      if (!err.empty()) log_modbus_->warn("{}", err);
+      log_modbus_->info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", c_.rtu.device, c_.rtu.baud, c_.rtu.parity,
                    c_.rtu.stop_bits, c_.rtu.slave_id);
     }
     publish_status();
-    spdlog::info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
-                 lines_->describe(), c_.bind, c_.port, c_.period_s);
+    log_app_->info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
+                   lines_->describe(), c_.bind, c_.port, c_.period_s);
     wd_.start();
     loop();
     wd_.stop();
     server_->stop();
-    spdlog::info("stereoweighd stopped");
+    log_app_->info("stereoweighd stopped");
     return 0;
   }
 
  private:
   int fail(int code, const std::string& why) {
-    spdlog::error("{}", why);
+    log_app_->error("{}", why);
     return code;
   }
 
@@ -212,6 +245,7 @@ class Appliance {
 
   void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t& counter) {
     ++counter;
+    log_capture_->warn("fault {} (count {})", code, counter);
     pub_.fault_code = code;
     pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | bit | mm::kStatus_fault);
   }
@@ -248,7 +282,7 @@ class Appliance {
         measurer_->set_tare(o.pair.left.image, o.pair.right.image);
         pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
         pub_.fault_code = 0;
-        spdlog::info("tare taken");
+        log_measure_->info("tare taken");
         return;
       }
       if (!measurer_->has_tare()) {
@@ -270,7 +304,7 @@ class Appliance {
       pub_.fault_code = 0;
       pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | mm::kStatus_valid);
     } catch (const core::Error& e) {
-      spdlog::warn("measurement refused: {}", e.what());
+      log_measure_->warn("measurement refused: {}", e.what());
       set_fault(mm::kFault_measure_refused, mm::kStatus_low_quality, pub_.count_measure_failed);
     }
   }
@@ -291,11 +325,18 @@ class Appliance {
           pub_.fault_code = 0;
           pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
         }
-        const bool due = c_.period_s > 0 && std::chrono::steady_clock::now() >= next;
+        bool gate_edge = false;
+        if (c_.on_gate_closed) {
+          const auto closed = lines_->get(hal::Input::kGateClosed);
+          gate_edge = closed && *closed && !gate_was_closed_;
+          if (closed) gate_was_closed_ = *closed;
+          if (gate_edge) log_capture_->info("hopper gate closed: measuring");
+        }
+        const bool due = (c_.period_s > 0 && std::chrono::steady_clock::now() >= next) || gate_edge;
         do_tare = tare_;
         do_measure = trigger_ || due;
         tare_ = trigger_ = false;
-        if (due) next += std::chrono::microseconds(static_cast<std::int64_t>(c_.period_s * 1e6));
+        if (due && !gate_edge) next += std::chrono::microseconds(static_cast<std::int64_t>(c_.period_s * 1e6));
         if (due && next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now();
         measuring_ = do_tare || do_measure;
       }
@@ -323,7 +364,9 @@ class Appliance {
   Published pub_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool trigger_ = false, tare_ = false, clear_ = false, measuring_ = false;
+  bool trigger_ = false, tare_ = false, clear_ = false, measuring_ = false, gate_was_closed_ = false;
+  std::shared_ptr<spdlog::logger> log_app_ = module_logger("app"), log_capture_ = module_logger("capture"),
+                                  log_measure_ = module_logger("measure"), log_modbus_ = module_logger("modbus");
   int material_ = 1;
 };
 
@@ -342,6 +385,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
       exit_code = kExitConfig;
       return;
     }
+    apply_log_levels(cfg);
     // SIGTERM / SIGINT end the loop cleanly (systemd stop, Ctrl-C).
     struct sigaction sa {};
     sa.sa_handler = [](int) { g_stop = true; };

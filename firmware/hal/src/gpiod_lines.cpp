@@ -12,13 +12,20 @@ constexpr const char* kConsumer = "stereoweighd";
 
 class GpiodLines final : public Lines {
  public:
-  GpiodLines(gpiod_chip* chip, gpiod_line* trigger, gpiod_line* led, std::string desc)
-      : chip_(chip), trigger_(trigger), led_(led), desc_(std::move(desc)) {}
+  GpiodLines(gpiod_chip* chip, gpiod_line* trigger, gpiod_line* led, gpiod_line* gate, gpiod_line* service, std::string desc)
+      : chip_(chip), trigger_(trigger), led_(led), gate_(gate), service_(service), desc_(std::move(desc)) {}
   ~GpiodLines() override {
     gpiod_line_set_value(led_, 0);  // never leave the LEDs on
-    gpiod_line_release(trigger_);
-    gpiod_line_release(led_);
+    for (gpiod_line* l : {trigger_, led_, gate_, service_})
+      if (l) gpiod_line_release(l);
     gpiod_chip_close(chip_);
+  }
+  [[nodiscard]] std::optional<bool> get(Input input) override {
+    gpiod_line* l = input == Input::kGateClosed ? gate_ : service_;
+    if (!l) return std::nullopt;
+    const int v = gpiod_line_get_value(l);
+    if (v < 0) return std::nullopt;
+    return v == 0;  // dry contact to ground with a pull-up: closed reads low
   }
   bool set(Line line, bool value) override {
     return gpiod_line_set_value(line == Line::kTrigger ? trigger_ : led_, value ? 1 : 0) == 0;
@@ -29,6 +36,8 @@ class GpiodLines final : public Lines {
   gpiod_chip* chip_;
   gpiod_line* trigger_;
   gpiod_line* led_;
+  gpiod_line* gate_;
+  gpiod_line* service_;
   std::string desc_;
 };
 
@@ -67,7 +76,14 @@ std::unique_ptr<Lines> make_gpiod_lines(const std::string& spec, std::string& er
     gpiod_chip_close(chip);
     return nullptr;
   }
-  return std::make_unique<GpiodLines>(chip, trig, led, "gpiod:" + spec);
+  auto input = [&](const char* name) -> gpiod_line* {
+    if (!pins.count(name)) return nullptr;
+    gpiod_line* l = gpiod_chip_get_line(chip, pins[name]);
+    return l && gpiod_line_request_input(l, kConsumer) == 0 ? l : nullptr;
+  };
+  gpiod_line* gate = input("gate");
+  gpiod_line* service = input("service");
+  return std::make_unique<GpiodLines>(chip, trig, led, gate, service, "gpiod:" + spec);
 }
 
 }  // namespace sw::hal

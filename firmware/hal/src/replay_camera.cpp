@@ -11,6 +11,9 @@
 
 #include "sw/core/image/png_io.hpp"
 #include "sw/hal/camera.hpp"
+#if SW_HAVE_LIBCAMERA
+#include "libcamera_camera.hpp"
+#endif
 
 namespace sw::hal {
 namespace {
@@ -90,7 +93,16 @@ std::unique_ptr<CameraPair> make_camera(const std::string& spec, Clock& clock, s
       return nullptr;
     }
   }
-  error = "unknown camera backend '" + spec + "' (known: replay:DIR)";
+  const std::string kLibcamera = "libcamera:";
+  if (spec.rfind(kLibcamera, 0) == 0) {
+#if SW_HAVE_LIBCAMERA
+    return make_libcamera_pair(spec.substr(kLibcamera.size()), error);
+#else
+    error = "this build has no libcamera backend";
+    return nullptr;
+#endif
+  }
+  error = "unknown camera backend '" + spec + "' (known: replay:DIR, libcamera:A,B)";
   return nullptr;
 }
 

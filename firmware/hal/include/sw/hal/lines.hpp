@@ -4,6 +4,7 @@
 // is found, "gpiod:CHIP:trigger=N,led=M" (not built yet, see the note).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 namespace sw::hal {
 
 enum class Line { kTrigger, kLed };
+enum class Input { kGateClosed, kService };
 
 struct Edge {
   Line line;
@@ -24,12 +26,18 @@ class Lines {
   virtual ~Lines() = default;
   // false when the line could not be driven
   virtual bool set(Line line, bool value) = 0;
+  // nullopt when the input is not wired (not configured)
+  [[nodiscard]] virtual std::optional<bool> get(Input input) = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
 };
 
+// "sim" or "sim:inputs=FILE": inputs are read from FILE (JSON,
+// {"gate_closed": true, "service": false}) at every get(), so a test can
+// drive the inputs of a running daemon.
 class SimLines final : public Lines {
  public:
-  explicit SimLines(Clock& clock) : clock_(clock) {}
+  explicit SimLines(Clock& clock, std::string inputs_file = {}) : clock_(clock), inputs_(std::move(inputs_file)) {}
+  [[nodiscard]] std::optional<bool> get(Input input) override;
   bool set(Line line, bool value) override {
     if (fail_) return false;
     edges_.push_back({line, value, clock_.now_ns()});
@@ -43,6 +51,7 @@ class SimLines final : public Lines {
  private:
   static constexpr std::size_t kMaxEdges = 4096;  // a bounded log: the daemon runs for months
   Clock& clock_;
+  std::string inputs_;
   std::vector<Edge> edges_;
   bool fail_ = false;
 };
