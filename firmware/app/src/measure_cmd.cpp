@@ -134,6 +134,7 @@ int run(const Options& o) {
   t0 = Clock::now();
   const Measurement meas = measurer.measure(ll, lr, material);
   for (const auto& [k, v] : meas.times) timing[k] = v;
+  for (const auto& [k, v] : meas.volume.times) timing["measure." + k] = v;
   const core::MeasureResult& m = meas.volume;
   const core::MatcherParams& mp = measurer.matcher_params();
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -29,6 +30,12 @@ double median_of(std::vector<float> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
   return v[v.size() / 2];
+}
+
+std::chrono::steady_clock::time_point stamp(MeasureResult& r, const char* name, std::chrono::steady_clock::time_point t0) {
+  const auto now = std::chrono::steady_clock::now();
+  r.times.emplace_back(name, std::chrono::duration<double, std::milli>(now - t0).count());
+  return now;
 }
 
 }  // namespace
@@ -136,6 +143,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   Plane<float> z_load = depth_from(load, fb);
   Plane<float> z_ref = has_tare ? depth_from(tare, fb) : Plane<float>(W, H);
 
+  auto t0 = std::chrono::steady_clock::now();
   // Reference plane: from the tare, or from the floor around the material.
   {
     const Plane<float>& src = has_tare ? z_ref : z_load;
@@ -166,6 +174,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray(x, y)));
   }
 
+  t0 = stamp(r, "reference", t0);
   // Height above the reference along each ray: n.(P_load - P_ref).
   r.height.reset(W, H);
   std::vector<float> hs;
@@ -187,6 +196,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
     throw Error(ErrorCode::kNoTexture, "too little of the load view has a disparity (" +
                                            std::to_string(100.0 * static_cast<double>(valid_all) / (1.0 * W * H)) + " %)");
 
+  t0 = stamp(r, "heights", t0);
   // Thresholds. Otsu (as the weighing paper, but on heights above the
   // reference rather than disparities) separates floor from material; the
   // floor's own noise, measured below that threshold, sets how far the
@@ -244,6 +254,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   if (p.margin_px > 0)
     cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * p.margin_px + 1, 2 * p.margin_px + 1}));
 
+  t0 = stamp(r, "region", t0);
   // Fill what the load view could not measure inside the region.
   long region_px = 0, measured = 0;
   for (int y = 0; y < H; ++y)
@@ -275,6 +286,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
     for (int x = 0; x < W; ++x) z_filled.at(x, y) = z_load.at(x, y);
   fill_invalid(z_filled);
 
+  t0 = stamp(r, "fill", t0);
   // Plane coordinates (e1, e2 span the reference plane).
   const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - r.floor.n * r.floor.n.x()).normalized();
   const Eigen::Vector3d e2 = r.floor.n.cross(e1);
@@ -282,15 +294,23 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   // that each load point's height is taken vertically above the tare under
   // it (along the ray it would differ on sloped hopper walls).
   const double cell = 2.0 * r.camera_height_m / f;
+  // Only where it is looked up: under the material (the load points of the
+  // region, plus a margin of 4 cells). Bounding it by the whole tare view
+  // let a few far-off depths stretch it over hectares.
   double gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
-  for (int y = 0; y < H; y += 2)
-    for (int x = 0; x < W; x += 2) {
-      const Eigen::Vector3d Pr = static_cast<double>(z_ref.at(x, y)) * ray(x, y);
-      gx0 = std::min(gx0, e1.dot(Pr));
-      gx1 = std::max(gx1, e1.dot(Pr));
-      gy0 = std::min(gy0, e2.dot(Pr));
-      gy1 = std::max(gy1, e2.dot(Pr));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!region.at<std::uint8_t>(y, x)) continue;
+      const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray(x, y);
+      gx0 = std::min(gx0, e1.dot(P));
+      gx1 = std::max(gx1, e1.dot(P));
+      gy0 = std::min(gy0, e2.dot(P));
+      gy1 = std::max(gy1, e2.dot(P));
     }
+  gx0 -= 4 * cell;
+  gy0 -= 4 * cell;
+  gx1 += 4 * cell;
+  gy1 += 4 * cell;
   const int gw = std::max(2, static_cast<int>((gx1 - gx0) / cell) + 2), gh = std::max(2, static_cast<int>((gy1 - gy0) / cell) + 2);
   Plane<float> tare_h(gw, gh), tare_n(gw, gh);
   tare_h.fill(0.0f);
@@ -314,6 +334,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
     return (1 - b) * ((1 - a) * tare_h.at(i, j) + a * tare_h.at(i + 1, j)) + b * ((1 - a) * tare_h.at(i, j + 1) + a * tare_h.at(i + 1, j + 1));
   };
 
+  t0 = stamp(r, "tare_grid", t0);
   // Integrate, and the statistics.
   double vol = 0, area = 0, hmax = 0;
   for (int y = 0; y < H; ++y)
@@ -328,21 +349,26 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   {  // robust maximum of the vertical thickness above the tare under each
      // point: of its 5x5 median (the maximum of raw values is biased upwards
      // by the disparity noise at the apex)
-    cv::Mat hm(H, W, CV_32F, cv::Scalar(0));
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
+    // only over the region's bounding box (+2 px for the filter): a 5x5
+    // median of a whole float frame costs more than everything else here
+    const cv::Rect box = cv::boundingRect(core_region) & cv::Rect(0, 0, W, H);
+    const cv::Rect roi = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, W, H);
+    cv::Mat hm(roi.height, roi.width, CV_32F, cv::Scalar(0));
+    for (int y = roi.y; y < roi.y + roi.height; ++y)
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
         if (!region.at<std::uint8_t>(y, x)) continue;
         const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray(x, y);
-        hm.at<float>(y, x) = static_cast<float>(r.floor.height_of(P) - tare_at(e1.dot(P), e2.dot(P)));
+        hm.at<float>(y - roi.y, x - roi.x) = static_cast<float>(r.floor.height_of(P) - tare_at(e1.dot(P), e2.dot(P)));
       }
-    cv::medianBlur(hm, hm, 5);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x)
-        if (core_region.at<std::uint8_t>(y, x)) hmax = std::max(hmax, static_cast<double>(hm.at<float>(y, x)));
+    if (roi.width >= 5 && roi.height >= 5) cv::medianBlur(hm, hm, 5);
+    for (int y = roi.y; y < roi.y + roi.height; ++y)
+      for (int x = roi.x; x < roi.x + roi.width; ++x)
+        if (core_region.at<std::uint8_t>(y, x)) hmax = std::max(hmax, static_cast<double>(hm.at<float>(y - roi.y, x - roi.x)));
   }
   r.max_height_m = hmax;
   r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
 
+  t0 = stamp(r, "integrate", t0);
   // Cross-check: prisms over a Delaunay triangulation of the measured
   // points projected on the reference plane; triangles longer than
   // prism_max_edge x stride x GSD bridge a gap and are dropped.
@@ -399,6 +425,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       r.volume_prism_m3 = pv;
     }
   }
+  (void)stamp(r, "prism", t0);
   return r;
 }
 

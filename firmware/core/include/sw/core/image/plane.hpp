@@ -12,8 +12,6 @@
 #include <new>
 #include <span>
 
-#include "sw/core/util/large_buffer.hpp"
-
 namespace sw::core {
 
 inline constexpr std::size_t kRowAlignBytes = 64;
@@ -31,14 +29,18 @@ class Plane {
     const std::size_t padded = (row_bytes + kRowAlignBytes - 1) / kRowAlignBytes * kRowAlignBytes;
     stride_ = padded / sizeof(T);
     const std::size_t bytes = padded * static_cast<std::size_t>(height) + kRowAlignBytes;
-    data_ = LargeBuffer<std::uint8_t>(bytes);
-    std::memset(static_cast<void*>(data_.data()), 0, bytes);
+    // Ordinary heap memory, not huge pages: planes come and go every frame,
+    // and 2 MB-aligned blocks are rarely served from freed memory, so each
+    // one faulted in (and the kernel cleared) fresh pages: measured as a
+    // quarter of `measure` at 1.6 MP.
+    data_.reset(static_cast<std::uint8_t*>(::operator new[](bytes, std::align_val_t{kRowAlignBytes})));
+    std::memset(static_cast<void*>(data_.get()), 0, bytes);
   }
 
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
   [[nodiscard]] std::size_t stride() const { return stride_; }  // in elements
-  [[nodiscard]] bool empty() const { return data_.data() == nullptr; }
+  [[nodiscard]] bool empty() const { return data_ == nullptr; }
 
   T* row(int y) { return base() + static_cast<std::size_t>(y) * stride_; }
   const T* row(int y) const { return base() + static_cast<std::size_t>(y) * stride_; }
@@ -53,12 +55,15 @@ class Plane {
   }
 
  private:
-  T* base() { return reinterpret_cast<T*>(data_.data()); }
-  const T* base() const { return reinterpret_cast<const T*>(data_.data()); }
+  struct AlignedDelete {
+    void operator()(std::uint8_t* p) const { ::operator delete[](p, std::align_val_t{kRowAlignBytes}); }
+  };
+  T* base() { return reinterpret_cast<T*>(data_.get()); }
+  const T* base() const { return reinterpret_cast<const T*>(data_.get()); }
   int width_ = 0;
   int height_ = 0;
   std::size_t stride_ = 0;
-  LargeBuffer<std::uint8_t> data_;  // 64-byte aligned (2 MB for large planes)
+  std::unique_ptr<std::uint8_t[], AlignedDelete> data_;
 };
 
 using Gray8 = Plane<std::uint8_t>;

@@ -12,6 +12,8 @@
 // triangulation of the points projected on the reference plane (the
 // weighing paper's method) is computed beside it as an independent check.
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sw/core/geometry/rectification.hpp"
 #include "sw/core/image/plane.hpp"
@@ -41,6 +43,7 @@ struct MeasureResult {
   Plane3 floor;
   Plane<float> height;  // per pixel, metres above the reference (+inf unknown)
   Gray8 region;         // 1 inside the material region
+  std::vector<std::pair<std::string, double>> times;  // stage, milliseconds
 };
 
 // `tare` may be empty: then the reference is the plane fitted to the floor
