@@ -36,28 +36,35 @@ def scene(tmp_path_factory):
     return dst
 
 
+def wait_for_port(port, proc, timeout=30.0):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            return
+        except OSError:
+            assert proc.poll() is None, "daemon exited"
+            time.sleep(0.1)
+    raise AssertionError("daemon did not open its Modbus port")
+
+
 class Daemon:
-    def __init__(self, cmd, scene, tmp, period=0.5, stall_s=20.0, env=None):
+    def __init__(self, cmd, scene, tmp, period=0.5, stall_s=20.0, env=None, extra=None, log_to=None):
         self.port = free_port()
         cfg = {"camera": f"replay:{scene}", "lines": "sim", "calibration": str(scene / "calib.yml"),
                "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
                "modbus": {"bind": "127.0.0.1", "port": self.port}, "schedule": {"period_s": period},
                "capture": {"timeout_ms": 300, "skew_limit_us": 200, "retries": 2}, "material": 1, "threads": 2,
                "watchdog": {"stall_s": stall_s}}
+        for k, v in (extra or {}).items():
+            cfg[k] = {**cfg[k], **v} if isinstance(v, dict) and isinstance(cfg.get(k), dict) else v
         self.config = tmp / f"run-{self.port}.json"
         self.config.write_text(json.dumps(cfg))
-        self.log = open(tmp / f"run-{self.port}.log", "w")
+        self.log_path = log_to or tmp / f"run-{self.port}.log"
+        self.log = open(self.log_path, "w")
         self.proc = subprocess.Popen([*cmd, "run", "--config", str(self.config)], stdout=self.log,
                                      stderr=subprocess.STDOUT, env={**os.environ, **(env or {})})
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < 30:
-            try:
-                socket.create_connection(("127.0.0.1", self.port), timeout=0.2).close()
-                return
-            except OSError:
-                assert self.proc.poll() is None, "daemon exited"
-                time.sleep(0.1)
-        raise AssertionError("daemon did not open its Modbus port")
+        wait_for_port(self.port, self.proc)
 
     def stop(self):
         self.proc.send_signal(signal.SIGTERM)
@@ -109,10 +116,16 @@ def test_registers_equal_what_measure_prints(daemon, daemon_on, scene):
     assert v["status"] & (1 << mm.STATUS_BITS["valid"]) and v["fault_code"] == 0
 
 
-def test_mbpoll_reads_the_test_float_and_the_volume(daemon_on):
-    d = daemon_on()
+@pytest.fixture(params=["x86_64", "aarch64"])
+def daemon_cmd(request, daemon):
+    return [str(daemon)] if request.param == "x86_64" else request.getfixturevalue("aarch64_cmd")
+
+
+def test_mbpoll_reads_the_test_float_and_the_volume(daemon_cmd, scene, tmp_path):
+    d = Daemon(daemon_cmd, scene, tmp_path, period=0.5)
+    request_stop = d.stop
     with ModbusBox("127.0.0.1", d.port) as box:
-        wait_for(box, lambda v: v["seq"] >= 1)
+        wait_for(box, lambda v: v["seq"] >= 1, timeout=120)
     addr = mm.INPUT["test_float"][0]
     def poll(*order):
         # -t 3:float input registers as floats, -0 0-based addresses; -B: most significant word first
@@ -121,8 +134,11 @@ def test_mbpoll_reads_the_test_float_and_the_volume(daemon_on):
         assert p.returncode == 0, p.stdout + p.stderr
         return re.search(rf"^\[{addr}\]:\s+(\S+)$", p.stdout, re.M).group(1)
 
-    assert poll("-B") == "123456"   # the documented word order
-    assert poll() != "123456"       # the other one does not read it: the check is real
+    try:
+        assert poll("-B") == "123456"   # the documented word order
+        assert poll() != "123456"       # the other one does not read it: the check is real
+    finally:
+        assert request_stop() == 0
 
 
 def test_exceptions_02_03_06_from_a_real_client(daemon_on, scene):
@@ -251,37 +267,24 @@ def test_the_aarch64_daemon_under_qemu_publishes_the_same_numbers(daemon, aarch6
         assert d.stop() == 0
 
 
-def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon, scene, tmp_path):
+def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon_cmd, scene, tmp_path):
     a, b = tmp_path / "box-tty", tmp_path / "plc-tty"
     socat = subprocess.Popen(["socat", f"pty,raw,echo=0,link={a}", f"pty,raw,echo=0,link={b}"])
     try:
         t0 = time.monotonic()
         while not (a.exists() and b.exists()) and time.monotonic() - t0 < 10:
             time.sleep(0.05)
-        port = free_port()
-        cfg = {"camera": f"replay:{scene}", "calibration": str(scene / "calib.yml"),
-               "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
-               "modbus": {"bind": "127.0.0.1", "port": port,
-                          # 8N1: pseudo-terminals here refuse parity bits (tcsetattr EINVAL)
-                          "rtu": {"device": str(a), "baud": 19200, "parity": "N", "stop_bits": 1, "slave_id": 7}},
-               "schedule": {"period_s": 0.5}}
-        (tmp_path / "rtu.json").write_text(json.dumps(cfg))
-        proc = subprocess.Popen([str(daemon), "run", "--config", str(tmp_path / "rtu.json")])
+        # 8N1: pseudo-terminals here refuse parity bits (tcsetattr EINVAL)
+        rtu = {"device": str(a), "baud": 19200, "parity": "N", "stop_bits": 1, "slave_id": 7}
+        d = Daemon(daemon_cmd, scene, tmp_path, period=0.5, extra={"modbus": {"rtu": rtu}})
+        port = d.port
         try:
             from pymodbus.client import ModbusSerialClient
 
-            t0 = time.monotonic()
-            while time.monotonic() - t0 < 20:
-                try:
-                    socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-                    break
-                except OSError:
-                    assert proc.poll() is None, "daemon exited"
-                    time.sleep(0.1)
             c = ModbusSerialClient(str(b), baudrate=19200, parity="N", stopbits=1, bytesize=8, timeout=1)
             assert c.connect()
             v = None
-            for _ in range(100):
+            for _ in range(600):  # under qemu a measurement takes seconds
                 r = c.read_input_registers(0, count=mm.INPUT_REGISTERS, slave=7)
                 if not r.isError():
                     v = decode(r.registers)
@@ -296,8 +299,7 @@ def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon, scene, tmp_path):
             assert r.isError()
             c.close()
         finally:
-            proc.send_signal(signal.SIGTERM)
-            assert proc.wait(timeout=20) == 0
+            assert d.stop() == 0
     finally:
         socat.terminate()
         socat.wait()
@@ -305,22 +307,11 @@ def test_modbus_rtu_through_a_pseudo_terminal_pair(daemon, scene, tmp_path):
 
 def test_a_measurement_follows_the_hopper_gate_closing(daemon, scene, tmp_path):
     inputs = tmp_path / "inputs.json"
-    port = free_port()
-    cfg = {"camera": f"replay:{scene}", "lines": f"sim:inputs={inputs}", "calibration": str(scene / "calib.yml"),
-           "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
-           "modbus": {"bind": "127.0.0.1", "port": port}, "schedule": {"period_s": 0, "on_gate_closed": True},
-           "log": {"level": "warn", "modules": {"capture": "info"}}}
-    (tmp_path / "gate.json").write_text(json.dumps(cfg))
-    log = open(tmp_path / "gate.log", "w")
-    proc = subprocess.Popen([str(daemon), "run", "--config", str(tmp_path / "gate.json")], stdout=log, stderr=log)
+    d = Daemon([str(daemon)], scene, tmp_path, period=0, log_to=tmp_path / "gate.log",
+               extra={"lines": f"sim:inputs={inputs}", "schedule": {"on_gate_closed": True},
+                      "log": {"level": "warn", "modules": {"capture": "info"}}})
+    port = d.port
     try:
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < 20:
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-                break
-            except OSError:
-                time.sleep(0.1)
         with ModbusBox("127.0.0.1", port) as box:
             time.sleep(1.0)
             assert box.read().values["seq"] == 0  # no period, no command: nothing yet
@@ -331,9 +322,7 @@ def test_a_measurement_follows_the_hopper_gate_closing(daemon, scene, tmp_path):
                 time.sleep(0.6)
                 assert box.read().values["seq"] == n  # an open gate does not measure
     finally:
-        proc.send_signal(signal.SIGTERM)
-        assert proc.wait(timeout=20) == 0
-        log.close()
+        assert d.stop() == 0
     text = (tmp_path / "gate.log").read_text()
     assert "hopper gate closed" in text          # capture logs at info, as configured
     assert "stereoweighd running" not in text    # app logs only warnings, as configured

@@ -27,23 +27,7 @@ void finish_offsets(DisparityWindows& w) {
   w.max_width = widest;
 }
 
-}  // namespace
-
-DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp) {
-  DisparityWindows w;
-  w.width = width;
-  w.height = height;
-  w.min_disp = min_disp;
-  w.max_disp = max_disp;
-  const std::size_t n = static_cast<std::size_t>(width) * height;
-  w.lo.assign(n, static_cast<std::int16_t>(min_disp));
-  w.chunks.assign(n, static_cast<std::uint8_t>(chunks_for(max_disp - min_disp + 1)));
-  finish_offsets(w);
-  return w;
-}
-
-DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp, int max_disp,
-                                     const WindowParams& p) {
+DisparityWindows sized(int width, int height, int min_disp, int max_disp) {
   DisparityWindows w;
   w.width = width;
   w.height = height;
@@ -52,6 +36,23 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   const std::size_t n = static_cast<std::size_t>(width) * height;
   w.lo.resize(n);
   w.chunks.resize(n);
+  return w;
+}
+
+}  // namespace
+
+DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp) {
+  DisparityWindows w = sized(width, height, min_disp, max_disp);
+  const std::size_t n = w.lo.size();
+  w.lo.assign(n, static_cast<std::int16_t>(min_disp));
+  w.chunks.assign(n, static_cast<std::uint8_t>(chunks_for(max_disp - min_disp + 1)));
+  finish_offsets(w);
+  return w;
+}
+
+DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp, int max_disp,
+                                     const WindowParams& p) {
+  DisparityWindows w = sized(width, height, min_disp, max_disp);
   const int cw = coarse.width(), ch = coarse.height();
   const int full_span = max_disp - min_disp + 1;
   const int cap = std::max(1, p.max_chunks) * kChunk;
