@@ -9,7 +9,7 @@ Bounds: the volume issue's targets where they are met today (median
 |volume error| <= 0.3 %); where they are not yet, the bound asserted is
 today's measured level, so that a regression fails, and the gap is stated
 in the test and in docs/volume.md (max |volume error| target 1.0 %,
-prism agreement 0.5 %, max height 1 %).
+prism agreement 0.5 %).
 """
 
 import concurrent.futures as cf
@@ -74,8 +74,7 @@ def test_camera_height_and_max_height(results):
         assert abs(m["camera_height_m"] / t["spec"]["rig"]["height_m"] - 1) < 0.01, n
     errs = {n: rel(m["max_height_m"], t["max_height_m"]) for n, (m, t) in results.items()}
     print("\nmax height %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
-    # target 1 %: met by 5 of 12 today; the others read the apex 1.2-6 % high
-    assert max(abs(e) for e in errs.values()) <= 7.0, errs
+    assert max(abs(e) for e in errs.values()) <= 1.0, errs  # the issue's target
 
 
 def test_mass_is_volume_times_density(daemon, scene_dirs):

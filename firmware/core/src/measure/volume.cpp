@@ -15,6 +15,7 @@ namespace sw::core {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr double kMaxHeightSigmaPx = 4.5;
 
 Plane<float> depth_from(const Disparity& d, double fb) {
   Plane<float> z(d.width(), d.height());
@@ -347,12 +348,13 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.volume_m3 = vol / (3.0 * f * f);
   r.footprint_area_m2 = area / (f * f);
   {  // robust maximum of the vertical thickness above the tare under each
-     // point: of its 5x5 median (the maximum of raw values is biased upwards
-     // by the disparity noise at the apex)
-    // only over the region's bounding box (+2 px for the filter): a 5x5
-    // median of a whole float frame costs more than everything else here
+     // point, after a Gaussian of kMaxHeightSigmaPx: the maximum of raw values
+     // is biased upwards by the disparity noise at the apex (+1..6 % on the
+     // catalogue), too much smoothing rounds the apex down; 4.5 px balanced
+     // the two on the catalogue (all 12 within 1 %). Only over the region's
+     // bounding box.
     const cv::Rect box = cv::boundingRect(core_region) & cv::Rect(0, 0, W, H);
-    const cv::Rect roi = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, W, H);
+    const cv::Rect roi = cv::Rect(box.x - 14, box.y - 14, box.width + 28, box.height + 28) & cv::Rect(0, 0, W, H);
     cv::Mat hm(roi.height, roi.width, CV_32F, cv::Scalar(0));
     for (int y = roi.y; y < roi.y + roi.height; ++y)
       for (int x = roi.x; x < roi.x + roi.width; ++x) {
@@ -360,7 +362,15 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
         const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray(x, y);
         hm.at<float>(y - roi.y, x - roi.x) = static_cast<float>(r.floor.height_of(P) - tare_at(e1.dot(P), e2.dot(P)));
       }
-    if (roi.width >= 5 && roi.height >= 5) cv::medianBlur(hm, hm, 5);
+    if (roi.width >= 5 && roi.height >= 5) {
+      // normalised Gaussian over the region only (outside pixels weigh 0)
+      cv::Mat w(hm.size(), CV_32F);
+      for (int y = 0; y < hm.rows; ++y)
+        for (int x = 0; x < hm.cols; ++x) w.at<float>(y, x) = region.at<std::uint8_t>(y + roi.y, x + roi.x) ? 1.0f : 0.0f;
+      cv::GaussianBlur(hm, hm, {0, 0}, kMaxHeightSigmaPx);
+      cv::GaussianBlur(w, w, {0, 0}, kMaxHeightSigmaPx);
+      cv::divide(hm, cv::max(w, 1e-6), hm);
+    }
     for (int y = roi.y; y < roi.y + roi.height; ++y)
       for (int x = roi.x; x < roi.x + roi.width; ++x)
         if (core_region.at<std::uint8_t>(y, x)) hmax = std::max(hmax, static_cast<double>(hm.at<float>(y - roi.y, x - roi.x)));
