@@ -5,11 +5,8 @@ The twelve scenes of stereoweigh.sim.catalog (0.8-2.5 m, baselines
 weighing paper's lab geometry, a small heap in a large hopper), rendered
 once into build/scenes and measured by the real binary.
 
-Bounds: the volume issue's targets where they are met today (median
-|volume error| <= 0.3 %); where they are not yet, the bound asserted is
-today's measured level, so that a regression fails, and the gap is stated
-in the test and in docs/volume.md (max |volume error| target 1.0 %,
-prism agreement 0.5 %).
+Bounds: the volume issue's targets (median |volume error| <= 0.3 %, max
+<= 1.0 %, prism agreement <= 0.5 %, max height <= 1 %).
 """
 
 import concurrent.futures as cf
@@ -56,17 +53,14 @@ def rel(a, b):
 def test_volume_against_truth(results):
     errs = {n: rel(m["volume_m3"], t["volume_m3"]) for n, (m, t) in results.items()}
     print("\nvolume error %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
-    assert statistics.median(abs(e) for e in errs.values()) <= 0.3, errs  # the issue's target
-    # target 1.0 %; today the small heap in the 2.2 m hopper is at -2.0 %
-    assert max(abs(e) for e in errs.values()) <= 2.5, errs
+    assert statistics.median(abs(e) for e in errs.values()) <= 0.3, errs
+    assert max(abs(e) for e in errs.values()) <= 1.0, errs
 
 
 def test_prism_cross_check_agrees_with_the_grid_integral(results):
     errs = {n: rel(m["volume_prism_m3"], m["volume_m3"]) for n, (m, t) in results.items()}
     print("\nprism vs grid %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
-    # target 0.5 %: met by 11 of 12; the 2 m^3 pile's steep sides are at -0.8 %
-    assert sum(abs(e) <= 0.5 for e in errs.values()) >= 11, errs
-    assert max(abs(e) for e in errs.values()) <= 1.0, errs
+    assert max(abs(e) for e in errs.values()) <= 0.5, errs
 
 
 def test_camera_height_and_max_height(results):

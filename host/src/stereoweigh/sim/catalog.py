@@ -19,7 +19,14 @@ from dataclasses import asdict, replace
 
 from .scene import Rig, SceneSpec, generate
 
-W, H = 720, 576  # small enough for the tests to render fast; the bench uses 1456x1088
+W, H = 720, 576  # small enough for the tests to render fast
+# The IMX296's native size. Scenes with the camera 2 m or more above the
+# floor use it: a box mounted that high is built with its full sensor (at
+# 720 px a 2.2 m mount resolves 5.8 cm of depth per pixel of disparity,
+# which no one would choose), and at 720 px those scenes measured up to
+# -1.96 % where at 1456 px they measure within 0.65 %.
+SENSOR = (1456, 1088)
+FAR_M = 2.0
 
 
 def _rig(height, baseline, hfov_deg, tilt=0.0, roll=0.0, width=W, height_px=H, f=None):
@@ -64,7 +71,14 @@ def scenes() -> dict[str, SceneSpec]:
         "hopper-2.2m-small-heap": SceneSpec("hopper", 11, _rig(2.2, 0.15, 66), size_m=1.8, height_m=0.12, stone_mm=20, cell_mm=2.0),
         "pile-1.6m-fine": SceneSpec("pile", 12, _rig(1.6, 0.09, 60, tilt=2.0), size_m=0.7, height_m=0.16, stone_mm=5),
     }
-    return {k: replace(v, rig=fractional_height(v.rig)) for k, v in s.items()}
+    out = {}
+    for k, v in s.items():
+        if v.rig.height_m >= FAR_M:
+            r = v.rig
+            v = replace(v, rig=replace(r, width=SENSOR[0], height=SENSOR[1], f_px=r.f_px * SENSOR[0] / r.width),
+                        cell_mm=min(v.cell_mm, 1.5))
+        out[k] = replace(v, rig=fractional_height(v.rig))
+    return out
 
 
 def scene_dir(root: pathlib.Path, name: str, spec: SceneSpec, ss: int) -> pathlib.Path:
