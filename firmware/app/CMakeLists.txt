@@ -19,6 +19,7 @@ add_library(sw_app STATIC
   src/disparity_cmd.cpp
   src/measure_cmd.cpp
   src/measurer.cpp
+  src/png_out.cpp
   src/thread_pool.cpp
   src/version_cmd.cpp
 )

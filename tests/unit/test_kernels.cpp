@@ -47,42 +47,6 @@ TEST(Kernels, CostWindowMatchesScalar) {
   }
 }
 
-TEST(Kernels, PathStepAndStartMatchScalar) {
-  Rng r;
-  for (int trial = 0; trial < 500; ++trial) {
-    const int w = kChunk * r.uniform(1, 4);
-    const int pad = 64 + kChunk;
-    // predecessor entry: inf padding around a window of random width/shift
-    std::vector<std::uint16_t> prev(3 * 64 + 2 * kChunk + 64, kInf);
-    const int wq = kChunk * r.uniform(1, 4);
-    std::uint16_t minq = kInf;
-    for (int k = 0; k < wq; ++k) {
-      prev[pad + k] = static_cast<std::uint16_t>(r.uniform(0, trial % 3 == 0 ? 65000 : 3000));
-      minq = std::min(minq, prev[pad + k]);
-    }
-    const int s = r.uniform(-(w + 1), wq + 1);
-    std::vector<std::uint16_t> cost(w);
-    for (auto& c : cost) c = static_cast<std::uint16_t>(r.uniform(0, 10) == 0 ? kCostOutside : r.uniform(0, 62));
-    const auto p1 = static_cast<std::uint16_t>(r.uniform(1, 40));
-    const auto p2 = static_cast<std::uint16_t>(r.uniform(p1, 4000));
-    std::vector<std::uint16_t> sum0(w);
-    for (auto& v : sum0) v = static_cast<std::uint16_t>(r.uniform(0, trial % 5 == 0 ? 65535 : 20000));
-    std::vector<std::uint16_t> out_ref(w), sum_ref = sum0, out_start_ref(w), sum_start_ref = sum0;
-    const bool acc = trial % 4 != 0;
-    const auto m_ref = path_step_scalar(cost.data(), prev.data() + pad + s, minq, p1, p2, w, out_ref.data(), sum_ref.data(), acc);
-    const auto ms_ref = path_start_scalar(cost.data(), w, out_start_ref.data(), sum_start_ref.data(), acc);
-    for_each_target([&] {
-      std::vector<std::uint16_t> out(w), sum = sum0, out_s(w), sum_s = sum0;
-      ASSERT_EQ(path_step(cost.data(), prev.data() + pad + s, minq, p1, p2, w, out.data(), sum.data(), acc), m_ref);
-      ASSERT_EQ(out, out_ref);
-      ASSERT_EQ(sum, sum_ref);
-      ASSERT_EQ(path_start(cost.data(), w, out_s.data(), sum_s.data(), acc), ms_ref);
-      ASSERT_EQ(out_s, out_start_ref);
-      ASSERT_EQ(sum_s, sum_start_ref);
-    });
-  }
-}
-
 TEST(Kernels, SelectWinnerMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {

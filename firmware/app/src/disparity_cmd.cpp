@@ -13,6 +13,7 @@
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/stereo/matcher.hpp"
+#include "png_out.hpp"
 #include "thread_pool.hpp"
 
 namespace sw::app {
@@ -41,14 +42,10 @@ void write_colour(const std::string& path, const core::Disparity& d, int min_dis
           std::isfinite(v) ? static_cast<std::uint8_t>(std::clamp((v - static_cast<float>(min_disp)) / span * 255.0f, 0.0f, 255.0f)) : 0;
     }
   cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
-  core::Plane<std::uint8_t> rgb(d.width() * 3, d.height());
   for (int y = 0; y < d.height(); ++y)
-    for (int x = 0; x < d.width(); ++x) {
-      const auto bgr = colour.at<cv::Vec3b>(y, x);
-      const bool ok = std::isfinite(d.at(x, y));
-      for (int c = 0; c < 3; ++c) rgb.at(3 * x + c, y) = ok ? bgr[2 - c] : 0;
-    }
-  core::write_png_rgb(path, rgb, d.width());
+    for (int x = 0; x < d.width(); ++x)
+      if (!std::isfinite(d.at(x, y))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+  write_bgr_png(path, colour);
 }
 
 int run(const Options& o) {

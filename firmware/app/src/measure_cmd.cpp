@@ -19,6 +19,7 @@
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "measurer.hpp"
+#include "png_out.hpp"
 #include "thread_pool.hpp"
 
 namespace sw::app {
@@ -26,26 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-}  // namespace
-}  // namespace sw::app
 
-namespace cv {
-// BGR 8-bit Mat to PNG through core's libpng writer (imgcodecs is not on the box).
-static void imwrite_png(const std::filesystem::path& path, const cv::Mat& bgr) {
-  sw::core::Plane<std::uint8_t> rgb(bgr.cols * 3, bgr.rows);
-  for (int y = 0; y < bgr.rows; ++y)
-    for (int x = 0; x < bgr.cols; ++x) {
-      const auto p = bgr.at<cv::Vec3b>(y, x);
-      for (int c = 0; c < 3; ++c) rgb.at(3 * x + c, y) = p[2 - c];
-    }
-  sw::core::write_png_rgb(path.string(), rgb, bgr.cols);
-}
-}  // namespace cv
-
-namespace sw::app {
-namespace {
-namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 
 struct Options {
@@ -67,7 +49,7 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
       pair.at<cv::Vec3b>(y, W + x) = cv::Vec3b(r.at(x, y), r.at(x, y), r.at(x, y));
     }
   for (int y = 16; y < H; y += 32) cv::line(pair, {0, y}, {2 * W - 1, y}, cv::Scalar(0, 255, 0), 1);
-  cv::imwrite_png(dir / "rectified_pair.png", pair);
+  write_bgr_png((dir / "rectified_pair.png").string(), pair);
   // disparity in colour (invalid black)
   cv::Mat grey(H, W, CV_8U), colour;
   for (int y = 0; y < H; ++y)
@@ -79,7 +61,7 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x)
       if (!std::isfinite(d.at(x, y))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-  cv::imwrite_png(dir / "disparity.png", colour);
+  write_bgr_png((dir / "disparity.png").string(), colour);
   // height above the reference, 0 .. max, with the region outlined
   const double top = std::max(1e-3, m.max_height_m);
   for (int y = 0; y < H; ++y)
@@ -94,7 +76,7 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(reg, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   cv::drawContours(colour, contours, -1, cv::Scalar(0, 0, 255), 2);
-  cv::imwrite_png(dir / "height.png", colour);
+  write_bgr_png((dir / "height.png").string(), colour);
   core::write_pfm((dir / "disparity_load.pfm").string(), d);
 }
 

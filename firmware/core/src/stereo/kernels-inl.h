@@ -40,41 +40,6 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   for (int k = valid_end < 0 ? 0 : valid_end; k < w; ++k) cost[k] = kCostOutside;
 }
 
-HWY_INLINE std::uint16_t PathStep(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
-                       std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate = true) {
-  const D16 d;
-  const std::size_t N = hn::Lanes(d);
-  const auto vp1 = hn::Set(d, p1);
-  const auto vminq = hn::Set(d, minq);
-  const auto jump = hn::SaturatedAdd(vminq, hn::Set(d, p2));
-  auto m = hn::Set(d, kInf);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
-    const auto same = hn::LoadU(d, prev + k);
-    const auto lower = hn::SaturatedAdd(hn::LoadU(d, prev + k - 1), vp1);
-    const auto upper = hn::SaturatedAdd(hn::LoadU(d, prev + k + 1), vp1);
-    const auto t = hn::Min(hn::Min(same, lower), hn::Min(upper, jump));
-    const auto l = hn::SaturatedAdd(hn::LoadU(d, cost + k), hn::Sub(t, vminq));
-    hn::StoreU(l, d, out + k);
-    hn::StoreU(accumulate ? hn::SaturatedAdd(hn::LoadU(d, sum + k), l) : l, d, sum + k);
-    m = hn::Min(m, l);
-  }
-  return hn::GetLane(hn::MinOfLanes(d, m));
-}
-
-HWY_INLINE std::uint16_t PathStart(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
-                                   bool accumulate = true) {
-  const D16 d;
-  const std::size_t N = hn::Lanes(d);
-  auto m = hn::Set(d, kInf);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
-    const auto c = hn::LoadU(d, cost + k);
-    hn::StoreU(c, d, out + k);
-    hn::StoreU(accumulate ? hn::SaturatedAdd(hn::LoadU(d, sum + k), c) : c, d, sum + k);
-    m = hn::Min(m, c);
-  }
-  return hn::GetLane(hn::MinOfLanes(d, m));
-}
-
 // All paths of one pixel in one pass: the cost is loaded once, the path
 // values are summed in registers and the sum stored once. prev[j] points at
 // path j's predecessor values (already shifted to this pixel's window);

@@ -27,8 +27,6 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace sw::core::kern {
 HWY_EXPORT(CostWindow);
-HWY_EXPORT(PathStep);
-HWY_EXPORT(PathStart);
 HWY_EXPORT(SelectWinner);
 HWY_EXPORT(RightMin);
 HWY_EXPORT(PixelPathsN);
@@ -37,20 +35,13 @@ void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::ui
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
   HWY_DYNAMIC_DISPATCH(CostWindow)(rrev0, rrev1, left0, left1, words, w, valid_begin, valid_end, cost);
 }
-std::uint16_t path_step(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
-                        std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate) {
-  return HWY_DYNAMIC_DISPATCH(PathStep)(cost, prev, minq, p1, p2, w, out, sum, accumulate);
-}
-std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate) {
-  return HWY_DYNAMIC_DISPATCH(PathStart)(cost, w, out, sum, accumulate);
-}
-Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
-  return HWY_DYNAMIC_DISPATCH(SelectWinner)(a, b, w, begin, end);
-}
 void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
                  const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out, std::uint16_t* mins,
                  std::uint16_t* sum) {
   HWY_DYNAMIC_DISPATCH(PixelPathsN)(paths, cost, prev, minq, p2, p1, w, out, mins, sum);
+}
+Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+  return HWY_DYNAMIC_DISPATCH(SelectWinner)(a, b, w, begin, end);
 }
 void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
                std::uint16_t* disp) {

@@ -32,20 +32,17 @@ void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::ui
 void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                         std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
 
-// --- one path step -----------------------------------------------------
+// --- one path step (scalar: the definition the fused kernel below meets) --
 // L[d] = C[d] + min(Lq[d], Lq[d-1] + P1, Lq[d+1] + P1, minq + P2) - minq
 // with Lq read at `prev` (already offset by the window shift, so prev[0] is
 // the predecessor's value at this pixel's first disparity), saturating.
 // Writes L to `out`, adds it into `sum` (or stores it there when
 // !accumulate: the first path of a sweep), returns min_d L[d].
-std::uint16_t path_step(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq, std::uint16_t p1,
-                        std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate);
 std::uint16_t path_step_scalar(const std::uint16_t* cost, const std::uint16_t* prev, std::uint16_t minq,
                                std::uint16_t p1, std::uint16_t p2, int w, std::uint16_t* out, std::uint16_t* sum,
                                bool accumulate);
 
 // Path start (no predecessor): L = C; adds into (or stores to) sum; returns min.
-std::uint16_t path_start(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum, bool accumulate);
 std::uint16_t path_start_scalar(const std::uint16_t* cost, int w, std::uint16_t* out, std::uint16_t* sum,
                                 bool accumulate);
 
