@@ -243,9 +243,9 @@ class Appliance {
     server_->publish(pub_);
   }
 
-  void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t& counter) {
-    ++counter;
-    log_capture_->warn("fault {} (count {})", code, counter);
+  void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* counter) {
+    if (counter) ++*counter;
+    log_capture_->warn("fault {}", code);
     pub_.fault_code = code;
     pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | bit | mm::kStatus_fault);
   }
@@ -256,27 +256,25 @@ class Appliance {
   void cycle(bool take_tare) {
     const auto t_capture = std::chrono::system_clock::now();
     CaptureOutcome o = capture_->capture();
+    // Pairs discarded for skew count even when a later retry succeeds.
     pub_.count_sync_skew += static_cast<std::uint32_t>(o.skew_discarded);
-    switch (o.fault) {
-      case CaptureFault::kNone:
-        break;
-      case CaptureFault::kTimeout:
-        set_fault(mm::kFault_camera_timeout, mm::kStatus_camera_timeout, pub_.count_camera_timeout);
+    struct FaultRow {
+      CaptureFault fault;
+      std::uint16_t code, bit;
+      std::uint32_t Published::*counter;  // null: already counted (skew, above)
+    };
+    static constexpr FaultRow kFaults[] = {
+        {CaptureFault::kTimeout, mm::kFault_camera_timeout, mm::kStatus_camera_timeout, &Published::count_camera_timeout},
+        {CaptureFault::kLines, mm::kFault_camera_timeout, mm::kStatus_camera_timeout, &Published::count_camera_timeout},
+        {CaptureFault::kSkew, mm::kFault_sync_skew, mm::kStatus_sync_skew, nullptr},
+        {CaptureFault::kDark, mm::kFault_dark_frame, mm::kStatus_dark_frame, &Published::count_dark_frame},
+        {CaptureFault::kFrozen, mm::kFault_frozen_frame, mm::kStatus_frozen_frame, &Published::count_frozen_frame},
+    };
+    for (const FaultRow& f : kFaults)
+      if (f.fault == o.fault) {
+        set_fault(f.code, f.bit, f.counter ? &(pub_.*f.counter) : nullptr);
         return;
-      case CaptureFault::kLines:
-        set_fault(mm::kFault_camera_timeout, mm::kStatus_camera_timeout, pub_.count_camera_timeout);
-        return;
-      case CaptureFault::kSkew:
-        --pub_.count_sync_skew;  // counted per discarded pair above; this one is the cycle's fault
-        set_fault(mm::kFault_sync_skew, mm::kStatus_sync_skew, pub_.count_sync_skew);
-        return;
-      case CaptureFault::kDark:
-        set_fault(mm::kFault_dark_frame, mm::kStatus_dark_frame, pub_.count_dark_frame);
-        return;
-      case CaptureFault::kFrozen:
-        set_fault(mm::kFault_frozen_frame, mm::kStatus_frozen_frame, pub_.count_frozen_frame);
-        return;
-    }
+      }
     try {
       if (take_tare) {
         measurer_->set_tare(o.pair.left.image, o.pair.right.image);
@@ -305,7 +303,7 @@ class Appliance {
       pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | mm::kStatus_valid);
     } catch (const core::Error& e) {
       log_measure_->warn("measurement refused: {}", e.what());
-      set_fault(mm::kFault_measure_refused, mm::kStatus_low_quality, pub_.count_measure_failed);
+      set_fault(mm::kFault_measure_refused, mm::kStatus_low_quality, &pub_.count_measure_failed);
     }
   }
 
