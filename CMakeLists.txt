@@ -21,6 +21,7 @@ enable_testing()
 
 add_subdirectory(firmware/core)
 add_subdirectory(firmware/hal)
+add_subdirectory(firmware/service)
 add_subdirectory(firmware/app)
 if(SW_BUILD_TESTS)
   add_subdirectory(tests)

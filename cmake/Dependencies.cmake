@@ -13,6 +13,8 @@ if(NOT OpenCV_FOUND)
 endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # SHA-256
+find_package(ZLIB REQUIRED)                        # CRC-32
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 QUIET CONFIG)

@@ -24,7 +24,7 @@ add_library(sw_app STATIC
   src/version_cmd.cpp
 )
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_service sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
   PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings)
 
 add_executable(stereoweighd src/main.cpp)

@@ -1,0 +1,60 @@
+#pragma once
+// The event log: append-only, one entry per line, each chained by SHA-256
+// to the one before it (OIML R 51 / WELMEC 7.2: access to settings recorded
+// automatically; an erased or edited entry shows).
+//
+//   line  = body TAB hex(SHA-256(body)) LF
+//   body  = JSON {"seq", "time", "type", "source", "old_id", "new_id",
+//                 "metrological", "details", "prev"}; prev = the previous
+//           line's hash (64 zeros for the first)
+//
+// Hashing the body bytes as stored (not a re-serialisation) lets the host
+// check the chain without agreeing with the firmware on JSON formatting.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sw::service {
+
+struct LogEvent {
+  std::string type, source, old_id, new_id, details;
+  bool metrological = false;
+};
+
+struct LogCheck {
+  std::uint64_t entries = 0;      // intact entries before the first problem
+  std::uint64_t last_seq = 0;     // seq of the last intact entry
+  std::string last_hash;          // its hash (the chain continues from here)
+  std::uint64_t audit_counter = 0;  // intact entries marked metrological
+  bool ok = true;                 // the whole file is an intact chain
+  bool torn_tail = false;         // only the last line is incomplete (a power cut)
+  std::uint64_t first_bad_seq = 0;  // the sequence number where the chain breaks
+  std::string problem;
+};
+
+// Checks a log's text; pure, so the tests and the daemon agree.
+[[nodiscard]] LogCheck check_log(const std::string& text);
+
+class EventLog {
+ public:
+  explicit EventLog(std::string path);
+  // Reads and checks the file. A torn last line (power cut) is cut off and
+  // the fact logged; a chain broken in the middle is reported (and logged)
+  // but nothing is removed: the chain goes on from the last line.
+  LogCheck open();
+  // Appends and fsyncs; returns the new entry's seq. Throws std::runtime_error
+  // when the file cannot be written.
+  std::uint64_t append(const LogEvent& e);
+  [[nodiscard]] std::uint64_t audit_counter() const { return audit_; }
+  [[nodiscard]] std::uint64_t last_seq() const { return seq_; }
+  // Lines with seq >= from, at most max_bytes of them (whole lines), as stored.
+  [[nodiscard]] std::string read_from(std::uint64_t from, std::size_t max_bytes) const;
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::uint64_t seq_ = 0, audit_ = 0;
+  std::string prev_;
+};
+
+}  // namespace sw::service

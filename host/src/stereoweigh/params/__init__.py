@@ -1,0 +1,1 @@
+"""Parameter sets: the schema (generated), the container and the set."""

@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Generates code and docs from the service declarations, their one source:
+
+  firmware/service/declarations/param_schema.json  (the parameter-set schema)
+  firmware/service/declarations/protocol.json      (the service protocol)
+
+  service_decl.py schema|protocol cpp OUT.hpp   (run by the build)
+  service_decl.py schema|protocol python OUT.py (host/src/stereoweigh/{param_schema,protocol_decl}.py, committed; checked)
+  service_decl.py schema|protocol docs OUT.md   (docs/params.md, docs/protocol.md, committed; checked)
+
+The C++ side embeds the declaration and is driven by it at run time (the
+schema validator and the message codec are tables, not hand-written code),
+so the firmware cannot disagree with the host about a field.
+"""
+
+import json
+import pathlib
+import pprint
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DECL = ROOT / "firmware" / "service" / "declarations"
+SOURCES = {"schema": DECL / "param_schema.json", "protocol": DECL / "protocol.json"}
+PY_NAMES = {"schema": "param_schema", "protocol": "protocol_decl"}
+
+
+def cpp(kind, d):
+    rel = SOURCES[kind].relative_to(ROOT)
+    text = json.dumps(d, separators=(",", ":"))
+    lines = ["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "#include <cstdint>", "",
+             "namespace sw::service::decl {", ""]
+    if kind == "schema":
+        lines += [f"inline constexpr int kSchemaVersion = {d['schema_version']};",
+                  f"inline constexpr char kSchemaJson[] = R\"json({text})json\";"]
+    else:
+        lines += [f"inline constexpr int kProtocolVersion = {d['protocol_version']};",
+                  f"inline constexpr int kMaxPayload = {d['max_payload']};",
+                  f"inline constexpr char kProtocolJson[] = R\"json({text})json\";", "",
+                  "enum class Msg : std::uint8_t {"]
+        lines += [f"  k_{m['name']} = {m['type']}," for m in d["messages"]]
+        lines += ["};", "", "enum class Err : std::uint16_t {"]
+        lines += [f"  k_{e['name']} = {e['code']}," for e in d["errors"]]
+        lines += ["};"]
+    lines += ["", "}  // namespace sw::service::decl", ""]
+    return "\n".join(lines)
+
+
+def python(kind, d):
+    rel = SOURCES[kind].relative_to(ROOT)
+    return (f'"""Generated from {rel} by tools/gen/service_decl.py; do not edit."""\n\n'
+            f"DECLARATION = {pprint.pformat(d, width=110, sort_dicts=False)}\n")
+
+
+def docs_schema(d):
+    out = [f"# {d['title']}", "", f"Schema version **{d['schema_version']}**. Generated from "
+           f"`{SOURCES['schema'].relative_to(ROOT)}` by `tools/gen/service_decl.py`; do not edit.", "", d["note"], "",
+           "| key | type | default | range | unit | metrological | meaning |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for f in d["fields"]:
+        rng = "|".join(f["values"]) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")
+        out.append(f"| `{f['key']}` | {f['type']} | `{json.dumps(f['default'])}` | {rng} | {f.get('unit', '')} | "
+                   f"{'yes' if f['metrological'] else 'no'} | {f['desc']} |")
+    return "\n".join(out) + "\n"
+
+
+def docs_protocol(d):
+    out = [f"# {d['title']}", "", f"Protocol version **{d['protocol_version']}**, largest payload "
+           f"{d['max_payload']} bytes. Generated from `{SOURCES['protocol'].relative_to(ROOT)}` by "
+           "`tools/gen/service_decl.py`; do not edit. Bytes on the wire for every message are in "
+           "`tests/data/protocol_vectors.json`, checked by both the C++ and the Python tests.", "",
+           "## Framing", "", d["framing"], "", "| header field | type | meaning |", "| --- | --- | --- |"]
+    out += [f"| {h['name']} | {h['t']} | {h['desc']} |" for h in d["header"]]
+    out += ["", "Field types: " + "; ".join(f"`{k}` {v}" for k, v in d["field_types"].items()) + ".", "",
+            "## Timeouts and retries", "", f"Timeout {d['timing']['timeout_ms']} ms, {d['timing']['retries']} retries: "
+            + d["timing"]["note"] + ".", "", "## Messages", "", "Payload fields in order; the response has the same type "
+            "with flag bit 0 set.", "", "| type | name | request | response | meaning |", "| --- | --- | --- | --- | --- |"]
+
+    def fl(fields):
+        return ", ".join(f"{x['name']}:{x['t']}" for x in fields) or "-"
+    out += [f"| {m['type']} | `{m['name']}` | {fl(m['request'])} | {fl(m['response'])} | {m['desc']} |" for m in d["messages"]]
+    out += ["", "## Error codes", "", "| code | name | meaning |", "| --- | --- | --- |"]
+    out += [f"| {e['code']} | `{e['name']}` | {e['desc']} |" for e in d["errors"]]
+    return "\n".join(out) + "\n"
+
+
+def main():
+    kind, what, dest = sys.argv[1], sys.argv[2], pathlib.Path(sys.argv[3])
+    d = json.loads(SOURCES[kind].read_text())
+    if what == "cpp":
+        text = cpp(kind, d)
+    elif what == "python":
+        text = python(kind, d)
+    else:
+        text = docs_schema(d) if kind == "schema" else docs_protocol(d)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    if not dest.exists() or dest.read_text() != text:
+        dest.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
