@@ -19,7 +19,12 @@ add_library(sw_app STATIC
   src/disparity_cmd.cpp
   src/measure_cmd.cpp
   src/measurer.cpp
+  src/params_apply.cpp
+  src/pictures.cpp
   src/png_out.cpp
+  src/service_handlers.cpp
+  src/service_server.cpp
+  src/settings_keeper.cpp
   src/thread_pool.cpp
   src/version_cmd.cpp
 )

@@ -55,7 +55,7 @@ class Daemon:
                "tare": {"left": str(scene / "tare" / "left.png"), "right": str(scene / "tare" / "right.png")},
                "modbus": {"bind": "127.0.0.1", "port": self.port}, "schedule": {"period_s": period},
                "capture": {"timeout_ms": 300, "skew_limit_us": 200, "retries": 2}, "material": 1, "threads": 2,
-               "watchdog": {"stall_s": stall_s}}
+               "watchdog": {"stall_s": stall_s}, "data_dir": str(tmp / f"data-{self.port}")}
         for k, v in (extra or {}).items():
             cfg[k] = {**cfg[k], **v} if isinstance(v, dict) and isinstance(cfg.get(k), dict) else v
         self.config = tmp / f"run-{self.port}.json"

@@ -70,7 +70,9 @@ def conf():
            "schedule": {"period_s": 5.0, "on_gate_closed": True},
            "capture": {"settle_ms": 5, "pulse_us": 100, "timeout_ms": 1000, "skew_limit_us": 200, "retries": 2,
                        "led_max_duty": 0.5},
-           "material": 1, "threads": 4, "watchdog": {"stall_s": 20}, "log": {"level": "info"}}
+           "material": 1, "threads": 4, "watchdog": {"stall_s": 20}, "log": {"level": "info"},
+           "data_dir": "/var/lib/stereoweigh", "event_log": "/var/lib/stereoweigh-events/events.log",
+           "service": {"device": "/dev/ttyGS0", "baud": 115200}}
     return json.dumps(cfg, indent=1) + "\n"
 
 

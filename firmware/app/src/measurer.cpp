@@ -11,13 +11,14 @@ using Clock = std::chrono::steady_clock;
 double ms(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 }  // namespace
 
-Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex) : calib_(calib), ex_(ex) {
+Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex, const MeasurerSettings& s)
+    : calib_(calib), set_(s), mp_(s.matcher), meas_(s.measure), ex_(ex) {
   rect_ = core::rectify(calib_);
   map_l_ = core::make_remap(calib_, rect_, 0);
   map_r_ = core::make_remap(calib_, rect_, 1);
   const double fb = rect_.f * rect_.baseline;
-  mp_.min_disp = static_cast<int>(std::floor(fb / kMaxDistanceM));
-  mp_.max_disp = std::min({static_cast<int>(std::ceil(fb / kMinDistanceM)), rect_.width / 2, 1023});
+  mp_.min_disp = static_cast<int>(std::floor(fb / set_.max_distance_m));
+  mp_.max_disp = std::min({static_cast<int>(std::ceil(fb / set_.min_distance_m)), rect_.width / 2, 1023});
   if (mp_.max_disp <= mp_.min_disp + 16) mp_.max_disp = mp_.min_disp + 16;
 }
 
@@ -28,7 +29,7 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
   core::Gray8 out_l, out_r;
   core::Gray8 a = core::remap(l, map_l_, &out_l), b = core::remap(r, map_r_, &out_r);
   core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
-  core::mask_unseen(m.disp, out_l, out_r, kBorderPx);
+  core::mask_unseen(m.disp, out_l, out_r, set_.border_px);
   core::Disparity d = std::move(m.disp);
   if (keep) {
     m.disp = core::Disparity(d.width(), d.height());

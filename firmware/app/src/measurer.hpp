@@ -23,16 +23,20 @@ struct Measurement {
   core::StageTimes times;
 };
 
-class Measurer {
- public:
-  Measurer(const core::StereoCalibration& calib, core::Executor& ex);
-
+// What a parameter set decides about measuring (defaults: the schema's).
+struct MeasurerSettings {
   // Working distances of the box: they set the disparity range searched.
-  static constexpr double kMinDistanceM = 0.4;
-  static constexpr double kMaxDistanceM = 10.0;
+  double min_distance_m = 0.4, max_distance_m = 10.0;
   // The matcher's census window and border replication make the outermost
   // pixels unreliable; they are treated as unmeasured.
-  static constexpr int kBorderPx = 4;
+  int border_px = 4;
+  core::MatcherParams matcher;    // min_disp / max_disp are set from the distances
+  core::MeasureParams measure;
+};
+
+class Measurer {
+ public:
+  Measurer(const core::StereoCalibration& calib, core::Executor& ex, const MeasurerSettings& s = {});
 
   // Throws core::Error (sizes, texture); the previous tare stays in force.
   void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right);
@@ -46,6 +50,7 @@ class Measurer {
   core::Disparity disparity(const core::Gray8& l, const core::Gray8& r, core::Gray8* rl, core::Gray8* rr,
                             core::MatchResult* keep);
   core::StereoCalibration calib_;
+  MeasurerSettings set_;
   core::Rectification rect_;
   core::RemapTable map_l_, map_r_;
   core::MatcherParams mp_;

@@ -147,7 +147,11 @@ void ModbusServer::publish(const Published& p) {
   put_u32(ir, mm::kIr_count_measure_failed, p.count_measure_failed);
   put_u16(ir, mm::kIr_material_index, p.material_index);
   put_u32(ir, mm::kIr_measurements_total, p.measurements_total);
+  put_u32(ir, mm::kIr_param_set_id, p.param_generation);
+  put_u32(ir, mm::kIr_param_checksum, p.param_checksum);
+  put_u32(ir, mm::kIr_audit_counter, p.audit_counter);
   map_->tab_registers[mm::kHr_material] = p.material_index;
+  map_->tab_registers[mm::kHr_density_kg_m3] = p.density_kg_m3;
 }
 
 void ModbusServer::set_status_bits(std::uint16_t set, std::uint16_t clear) {

@@ -4,7 +4,7 @@
 // select() loop); every request is answered under the lock that publish()
 // takes, so one read never mixes two measurements. Writes to holding
 // registers are validated by the owner's handler first: it answers 0 (take
-// it), an exception code (3 illegal value, 6 busy); libmodbus answers
+// it), an exception code (1 sealed, 3 illegal value, 4 store failed, 6 busy); libmodbus answers
 // exception 2 for addresses outside the map itself.
 #include <modbus.h>
 
@@ -26,6 +26,8 @@ struct Published {
   std::uint32_t count_camera_timeout = 0, count_sync_skew = 0, count_dark_frame = 0, count_frozen_frame = 0,
                 count_measure_failed = 0, measurements_total = 0;
   std::uint16_t material_index = 0;
+  std::uint32_t param_generation = 0, param_checksum = 0, audit_counter = 0;
+  std::uint16_t density_kg_m3 = 0;
 };
 
 class ModbusServer {

@@ -23,12 +23,20 @@
 #include "measurer.hpp"
 #include "modbus_map.hpp"
 #include "modbus_server.hpp"
+#include "params_apply.hpp"
+#include "service_handlers.hpp"
+#include "service_server.hpp"
+#include "settings_keeper.hpp"
 #include "sw/core/image/error.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/hal/camera.hpp"
 #include "sw/hal/lines.hpp"
 #include "thread_pool.hpp"
 #include "watchdog.hpp"
+#include "pictures.hpp"
+#include "sw/version.hpp"
+#include "sw/service/error.hpp"
+#include <optional>
 
 namespace sw::app {
 namespace {
@@ -40,6 +48,9 @@ using json = nlohmann::json;
 constexpr int kExitConfig = 20;    // the configuration is invalid
 constexpr int kExitHardware = 21;  // a backend could not be opened
 constexpr int kExitModbus = 22;    // the Modbus port could not be opened
+constexpr int kExitStore = 23;     // the data directory (parameter store, event log) cannot be used
+constexpr int kExitService = 24;   // the service port could not be opened
+constexpr int kExitReboot = 75;    // asked to restart over the service port (systemd: Restart=always)
 
 struct Config {
   std::string camera = "replay:", lines = "sim", calibration, tare_left, tare_right;
@@ -54,6 +65,11 @@ struct Config {
   double stall_s = 20;
   std::string log_level = "info";
   std::map<std::string, std::string> module_levels;  // e.g. {"modbus": "debug"}
+  std::string data_dir, event_log;
+  std::string service_device;
+  hal::SerialSettings service_serial;
+  std::string seal_key_sha256;
+  json raw;  // the file, for the factory parameter set
 };
 
 // Validated at start: unknown keys and values out of range are refused
@@ -68,7 +84,7 @@ Config load_config(const std::string& path) {
     throw core::Error(core::ErrorCode::kFormat, path + ": not JSON: " + e.what());
   }
   const std::set<std::string> known = {"camera", "lines", "calibration", "tare", "modbus", "schedule", "capture",
-                                       "material", "threads", "watchdog", "log"};
+                                       "material", "threads", "watchdog", "log", "data_dir", "event_log", "service"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) throw core::Error(core::ErrorCode::kFormat, path + ": unknown key '" + it.key() + "'");
   Config c;
@@ -77,7 +93,16 @@ Config load_config(const std::string& path) {
     return j[key];
   };
   try {
+    c.raw = j;
     c.camera = need("camera").get<std::string>();
+    c.data_dir = need("data_dir").get<std::string>();
+    c.event_log = j.value("event_log", c.data_dir + "/events.log");
+    if (j.contains("service")) {
+      const auto& s = j["service"];
+      c.service_device = s.value("device", std::string());
+      c.service_serial.baud = s.value("baud", 115200);
+      c.seal_key_sha256 = s.value("seal_key_sha256", std::string());
+    }
     c.lines = j.value("lines", c.lines);
     c.calibration = need("calibration").get<std::string>();
     if (j.contains("tare")) {
@@ -141,6 +166,9 @@ Config load_config(const std::string& path) {
   range(c.material >= mm::kMaterialMin && c.material <= mm::kMaterialMax, "material must be 0..2");
   range(c.threads >= 1 && c.threads <= 64, "threads must be 1..64");
   range(c.stall_s > 0, "watchdog.stall_s must be > 0");
+  range(c.seal_key_sha256.empty() || (c.seal_key_sha256.size() == 64 &&
+                                      c.seal_key_sha256.find_first_not_of("0123456789abcdef") == std::string::npos),
+        "service.seal_key_sha256 must be 64 lower-case hex digits (sha256sum of the key)");
   for (const auto& [m, lv] : c.module_levels) {
     range(m == "app" || m == "capture" || m == "measure" || m == "modbus", "log.modules: unknown module '" + m + "'");
     range(spdlog::level::from_str(lv) != spdlog::level::off || lv == "off", "log level '" + lv + "' unknown");
@@ -165,10 +193,26 @@ void apply_log_levels(const Config& c) {
   }
 }
 
-class Appliance {
+// The first parameter set of a box: the configuration's calibration and
+// settings, defaults for the rest. Used once, when the store is empty.
+service::ParamSet factory_set(const Config& c) {
+  service::ParamSet p = with_calibration(service::ParamSet::defaults(), core::read_calibration(c.calibration));
+  p = p.with("capture.settle_ms", c.capture.settle_ns / 1e6).with("capture.pulse_us", c.capture.pulse_ns / 1e3);
+  p = p.with("capture.timeout_ms", c.capture.timeout_ns / 1e6).with("capture.skew_limit_us", c.capture.skew_limit_ns / 1e3);
+  p = p.with("capture.retries", c.capture.retries).with("capture.led_max_duty", c.capture.led_max_duty);
+  p = p.with("schedule.period_s", c.period_s).with("schedule.on_gate_closed", c.on_gate_closed);
+  p = p.with("materials.default", c.material);
+  p = p.with("modbus.slave_id", c.rtu.slave_id).with("modbus.baud", c.rtu.baud);
+  p = p.with("modbus.parity", std::string(1, c.rtu.parity));
+  p.id = "factory";
+  return p;
+}
+
+class Appliance : public ApplianceHooks {
  public:
   explicit Appliance(const Config& c)
-      : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.stall_s * 1e9)), material_(c.material) {}
+      : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.stall_s * 1e9)),
+        keeper_({c.data_dir, c.event_log, c.seal_key_sha256}) {}
 
   int run() {
     std::string err;
@@ -177,33 +221,88 @@ class Appliance {
     if (!camera_) return fail(kExitHardware, err);
     lines_ = hal::make_lines(c_.lines, *clock_, err);
     if (!lines_) return fail(kExitHardware, err);
-    measurer_ = std::make_unique<Measurer>(core::read_calibration(c_.calibration), pool_);
-    if (!c_.tare_left.empty()) {
-      try {
-        measurer_->set_tare(core::read_png_gray(c_.tare_left), core::read_png_gray(c_.tare_right));
-      } catch (const core::Error& e) {
-        log_measure_->warn("tare from the configuration refused: {}", e.what());
-      }
+    service::ParamSet factory;
+    try {
+      factory = factory_set(c_);
+    } catch (const std::exception& e) {
+      return fail(kExitConfig, std::string("factory parameter set: ") + e.what());
     }
-    capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, c_.capture);
-    pub_.material_index = static_cast<std::uint16_t>(c_.material);
+    try {
+      set_ = keeper_.open(factory);
+    } catch (const std::exception& e) {
+      return fail(kExitStore, "data directory " + c_.data_dir + ": " + e.what());
+    }
+    const auto id = keeper_.identity();
+    log_app_->info("parameter set '{}' ({}, generation {}), audit counter {}, {}", id.set_id, id.set_state,
+                   id.generation, id.audit_counter, id.sealed ? "sealed" : "unsealed");
+    keeper_.on_apply([this](const service::ParamSet& p) {
+      std::lock_guard lk(mu_);
+      pending_ = p;
+      cv_.notify_all();
+    });
+    material_ = set_.i("materials.default");
+    build_measurer();
+    capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
+    pub_.material_index = static_cast<std::uint16_t>(material_);
     server_ = std::make_unique<ModbusServer>(c_.bind, c_.port, [this](int a, std::uint16_t v) { return on_write(a, v); });
     if (!server_->start(err)) return fail(kExitModbus, err);
     if (!c_.rtu.device.empty()) {
-      if (!server_->start_rtu(c_.rtu, err)) return fail(kExitModbus, err);
+      ModbusServer::Rtu rtu = c_.rtu;
+      rtu.baud = set_.i("modbus.baud");
+      rtu.parity = set_.s("modbus.parity")[0];
+      rtu.slave_id = set_.i("modbus.slave_id");
+      if (!server_->start_rtu(rtu, err)) return fail(kExitModbus, err);
       if (!err.empty()) log_modbus_->warn("{}", err);
-      log_modbus_->info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", c_.rtu.device, c_.rtu.baud, c_.rtu.parity,
-                   c_.rtu.stop_bits, c_.rtu.slave_id);
+      log_modbus_->info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", rtu.device, rtu.baud, rtu.parity,
+                        rtu.stop_bits, rtu.slave_id);
+    }
+    if (!c_.service_device.empty()) {
+      register_service_handlers(service_, keeper_, *this, {build::kVersion, build::kGitHash});
+      if (!service_.start(c_.service_device, c_.service_serial, err)) return fail(kExitService, "service port: " + err);
+      log_app_->info("service port on {} ({} baud)", c_.service_device, c_.service_serial.baud);
     }
     publish_status();
     log_app_->info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
-                   lines_->describe(), c_.bind, c_.port, c_.period_s);
+                   lines_->describe(), c_.bind, c_.port, set_.f64("schedule.period_s"));
     wd_.start();
     loop();
     wd_.stop();
+    service_.stop();
     server_->stop();
     log_app_->info("stereoweighd stopped");
-    return 0;
+    return exit_code_;
+  }
+
+  // ApplianceHooks (service port thread)
+  bool trigger() override {
+    std::lock_guard lk(mu_);
+    trigger_ = true;
+    cv_.notify_all();
+    return true;
+  }
+  Result last_result() override {
+    std::lock_guard lk(mu_);
+    const Published& p = published_;
+    return {p.seq, p.capture_time_ms, p.volume_m3, p.mass_kg, p.level_m, p.quality, p.status, p.fault_code};
+  }
+  std::uint32_t uptime_s() override {
+    return static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::seconds>(
+                                          std::chrono::steady_clock::now() - started_).count());
+  }
+  std::string image_png(int kind, std::uint32_t* seq) override {
+    std::lock_guard lk(pic_mu_);
+    *seq = pic_seq_;
+    if (!pic_) return {};
+    auto& png = png_cache_[kind];
+    if (png.empty()) png = encode_picture(*pic_, kind, c_.data_dir);
+    return png;
+  }
+  std::string selftest(bool* ok) override;
+  void reboot() override {
+    log_app_->info("restart requested over the service port");
+    exit_code_ = kExitReboot;
+    g_stop = true;
+    cv_.notify_all();
   }
 
  private:
@@ -212,8 +311,41 @@ class Appliance {
     return code;
   }
 
+  void build_measurer() {
+    measurer_ = std::make_unique<Measurer>(calibration_of(set_), pool_, measurer_settings_of(set_));
+    if (!c_.tare_left.empty()) {
+      try {
+        measurer_->set_tare(core::read_png_gray(c_.tare_left), core::read_png_gray(c_.tare_right));
+      } catch (const core::Error& e) {
+        log_measure_->warn("tare from the configuration refused: {}", e.what());
+      }
+    }
+  }
+
+  // Loop thread: a set that came into force (service port, Modbus) is applied
+  // between cycles. A new calibration or matcher needs a new tare.
+  void apply_pending() {
+    std::optional<service::ParamSet> p;
+    {
+      std::lock_guard lk(mu_);
+      p.swap(pending_);
+    }
+    if (!p) return;
+    const bool rebuild = changes_measuring(set_, *p);
+    set_ = *p;
+    if (rebuild) {
+      build_measurer();
+      log_measure_->info("parameter set '{}' in force: measurer rebuilt", set_.id);
+    } else {
+      log_measure_->info("parameter set '{}' in force", set_.id);
+    }
+    std::lock_guard lk(mu_);  // selftest() uses capture_ from the service thread
+    capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
+  }
+
   // Runs on the Modbus thread: validate, queue, answer.
   int on_write(int address, std::uint16_t v) {
+    if (address == mm::kHr_density_kg_m3) return write_density(v);
     std::lock_guard lk(mu_);
     if (address == mm::kHr_command) {
       if (v == mm::kCommand_trigger) {
@@ -235,11 +367,53 @@ class Appliance {
     return 0;
   }
 
+  // A density is part of the parameter set: writing it commits a new set,
+  // which the seal guards and the event log records.
+  int write_density(std::uint16_t v) {
+    int material = 0;
+    {
+      std::lock_guard lk(mu_);
+      material = material_;
+    }
+    struct Row {
+      service::Err err;
+      int exception;
+    };
+    static constexpr Row kExceptions[] = {
+        {service::Err::k_sealed, MODBUS_EXCEPTION_ILLEGAL_FUNCTION},
+        {service::Err::k_out_of_range, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE},
+        {service::Err::k_bad_request, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE},
+        {service::Err::k_busy, MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY},
+    };
+    try {
+      keeper_.change(density_key(material), static_cast<double>(v), "modbus");
+    } catch (const service::ServiceError& e) {
+      log_modbus_->warn("density write refused: {}", e.what());
+      for (const Row& r : kExceptions)
+        if (r.err == e.code()) return r.exception;
+      return MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE;
+    }
+    return 0;  // the loop wakes for the new set and publishes it
+  }
+
+  // Loop thread only: pub_ is the loop's; published_ the copy others read.
   void publish_status() {
-    std::uint16_t s = pub_.status & static_cast<std::uint16_t>(~(mm::kStatus_measuring | mm::kStatus_tare_missing));
+    const Identity id = keeper_.identity();
+    const service::ParamSet cur = keeper_.current();
+    std::lock_guard lk(mu_);
+    std::uint16_t s = pub_.status & static_cast<std::uint16_t>(~(mm::kStatus_measuring | mm::kStatus_tare_missing |
+                                                                 mm::kStatus_sealed | mm::kStatus_params_trial));
     if (measuring_) s |= mm::kStatus_measuring;
     if (!measurer_->has_tare()) s |= mm::kStatus_tare_missing;
+    if (id.sealed) s |= mm::kStatus_sealed;
+    if (id.set_state == "trial") s |= mm::kStatus_params_trial;
     pub_.status = s;
+    pub_.param_generation = static_cast<std::uint32_t>(id.generation);
+    pub_.param_checksum = static_cast<std::uint32_t>(id.set_sha256[0]) << 24 | static_cast<std::uint32_t>(id.set_sha256[1]) << 16 |
+                          static_cast<std::uint32_t>(id.set_sha256[2]) << 8 | id.set_sha256[3];
+    pub_.audit_counter = static_cast<std::uint32_t>(id.audit_counter);
+    pub_.density_kg_m3 = static_cast<std::uint16_t>(std::lround(cur.f64(density_key(material_))));
+    published_ = pub_;
     server_->publish(pub_);
   }
 
@@ -288,8 +462,8 @@ class Appliance {
         pub_.status |= mm::kStatus_fault;
         return;
       }
-      static const char* names[] = {"coarse", "medium", "fine"};
-      const Measurement m = measurer_->measure(o.pair.left.image, o.pair.right.image, core::find_material(names[material_]));
+      const core::Material material = material_of(set_, material_);
+      Measurement m = measurer_->measure(o.pair.left.image, o.pair.right.image, material);
       ++pub_.seq;
       ++pub_.measurements_total;
       pub_.capture_time_ms = static_cast<std::uint64_t>(
@@ -301,6 +475,11 @@ class Appliance {
       pub_.material_index = static_cast<std::uint16_t>(material_);
       pub_.fault_code = 0;
       pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | mm::kStatus_valid);
+      good_cycle_ = true;
+      std::lock_guard pk(pic_mu_);
+      pic_ = std::make_unique<Pictures>(Pictures{std::move(o.pair.left.image), std::move(o.pair.right.image), std::move(m)});
+      pic_seq_ = pub_.seq;
+      png_cache_.clear();
     } catch (const core::Error& e) {
       log_measure_->warn("measurement refused: {}", e.what());
       set_fault(mm::kFault_measure_refused, mm::kStatus_low_quality, &pub_.count_measure_failed);
@@ -311,11 +490,15 @@ class Appliance {
     auto next = std::chrono::steady_clock::now();
     while (!g_stop) {
       wd_.beat();
+      apply_pending();
+      const double period_s = set_.f64("schedule.period_s");
+      const bool on_gate = set_.b("schedule.on_gate_closed");
       bool do_tare = false, do_measure = false;
       {
         std::unique_lock lk(mu_);
-        const auto wake = c_.period_s > 0 ? next : std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
-        cv_.wait_until(lk, wake, [this] { return trigger_ || tare_ || clear_ || g_stop; });
+        const auto wake = period_s > 0 ? std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(200))
+                                       : std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+        cv_.wait_until(lk, wake, [this] { return trigger_ || tare_ || clear_ || g_stop || pending_.has_value(); });
         if (clear_) {
           clear_ = false;
           pub_.count_camera_timeout = pub_.count_sync_skew = pub_.count_dark_frame = pub_.count_frozen_frame =
@@ -324,17 +507,17 @@ class Appliance {
           pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
         }
         bool gate_edge = false;
-        if (c_.on_gate_closed) {
+        if (on_gate) {
           const auto closed = lines_->get(hal::Input::kGateClosed);
           gate_edge = closed && *closed && !gate_was_closed_;
           if (closed) gate_was_closed_ = *closed;
           if (gate_edge) log_capture_->info("hopper gate closed: measuring");
         }
-        const bool due = (c_.period_s > 0 && std::chrono::steady_clock::now() >= next) || gate_edge;
+        const bool due = (period_s > 0 && std::chrono::steady_clock::now() >= next) || gate_edge;
         do_tare = tare_;
         do_measure = trigger_ || due;
         tare_ = trigger_ = false;
-        if (due && !gate_edge) next += std::chrono::microseconds(static_cast<std::int64_t>(c_.period_s * 1e6));
+        if (due && !gate_edge) next += std::chrono::microseconds(static_cast<std::int64_t>(period_s * 1e6));
         if (due && next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now();
         measuring_ = do_tare || do_measure;
       }
@@ -342,6 +525,10 @@ class Appliance {
       if (g_stop) break;
       if (do_tare) cycle(true);
       if (do_measure) cycle(false);
+      if (good_cycle_) {
+        good_cycle_ = false;
+        keeper_.on_good_cycle();
+      }
       {
         std::lock_guard lk(mu_);
         measuring_ = false;
@@ -353,20 +540,55 @@ class Appliance {
   Config c_;
   ThreadPool pool_;
   Watchdog wd_;
+  SettingsKeeper keeper_;
+  ServiceServer service_;
+  service::ParamSet set_;                     // the set in force (loop thread)
+  std::optional<service::ParamSet> pending_;  // under mu_
   std::unique_ptr<hal::Clock> clock_;
   std::unique_ptr<hal::CameraPair> camera_;
   std::unique_ptr<hal::Lines> lines_;
   std::unique_ptr<Measurer> measurer_;
   std::unique_ptr<CaptureCycle> capture_;
   std::unique_ptr<ModbusServer> server_;
-  Published pub_;
+  Published pub_, published_;
   std::mutex mu_;
   std::condition_variable cv_;
   bool trigger_ = false, tare_ = false, clear_ = false, measuring_ = false, gate_was_closed_ = false;
+  bool good_cycle_ = false;
   std::shared_ptr<spdlog::logger> log_app_ = module_logger("app"), log_capture_ = module_logger("capture"),
                                   log_measure_ = module_logger("measure"), log_modbus_ = module_logger("modbus");
   int material_ = 1;
+  int exit_code_ = 0;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::mutex pic_mu_;
+  std::unique_ptr<Pictures> pic_;
+  std::uint32_t pic_seq_ = 0;
+  std::map<int, std::string> png_cache_;
 };
+
+std::string Appliance::selftest(bool* ok) {
+  // Exercises the hardware path once without measuring: LED and trigger
+  // lines, both cameras, their sync skew and the exposure (mean level).
+  std::lock_guard lk(mu_);
+  if (measuring_) throw service::ServiceError(service::Err::k_busy, "measuring: try again in a moment");
+  CaptureOutcome o = capture_->capture();
+  nlohmann::json r;
+  r["capture"] = o.fault == CaptureFault::kNone ? "ok" : "failed";
+  r["fault"] = static_cast<int>(o.fault);
+  r["skew_us"] = o.fault == CaptureFault::kNone ? std::abs(o.pair.left.timestamp_ns - o.pair.right.timestamp_ns) / 1e3 : -1.0;
+  r["skew_limit_us"] = set_.f64("capture.skew_limit_us");
+  if (o.fault == CaptureFault::kNone) {
+    double sum = 0;
+    const core::Gray8& g = o.pair.left.image;
+    for (int y = 0; y < g.height(); ++y)
+      for (int x = 0; x < g.width(); ++x) sum += g.at(x, y);
+    r["mean_level"] = sum / (1.0 * g.width() * g.height());
+  }
+  r["camera"] = camera_->describe();
+  r["lines"] = lines_->describe();
+  *ok = o.fault == CaptureFault::kNone;
+  return r.dump();
+}
 
 }  // namespace
 
@@ -392,6 +614,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     try {
       Appliance a(cfg);
       exit_code = a.run();
+      g_stop = false;
     } catch (const core::Error& e) {
       spdlog::error("{}", e.what());
       exit_code = kExitHardware;

@@ -73,6 +73,7 @@ std::optional<ParamStore::Pointer> ParamStore::read_pointer() const {
   Pointer p;
   if (!(body >> magic >> k1 >> active >> k2 >> p.generation >> k3 >> state >> k4 >> previous)) return std::nullopt;
   if (magic != "SWPT1" || k1 != "active" || k2 != "generation" || k3 != "state" || k4 != "previous") return std::nullopt;
+  if (previous != "a" && previous != "b" && previous != "-") return std::nullopt;
   if ((active != "a" && active != "b") || (state != "trial" && state != "confirmed")) return std::nullopt;
   p.active = active[0];
   p.state = state == "trial" ? SetState::kTrial : SetState::kConfirmed;
@@ -146,7 +147,10 @@ void ParamStore::load(const Pointer& p, const Slot& active) {
   if (p.previous != '-') {
     const Slot prev = read_slot(p.previous);
     st_.has_previous = prev.valid;
-    if (prev.valid) st_.previous_id = prev.set.id;
+    if (prev.valid) {
+      st_.previous_id = prev.set.id;
+      st_.previous = prev.set;
+    }
   }
 }
 

@@ -1,8 +1,8 @@
 """Generated from firmware/app/modbus/register_map.json by tools/gen/modbus_map.py; do not edit."""
 
-MAP_VERSION = 1
-INPUT_REGISTERS = 57
-HOLDING_REGISTERS = 2
+MAP_VERSION = 2
+INPUT_REGISTERS = 59
+HOLDING_REGISTERS = 3
 
 # name: (address, type, words)
 INPUT = {
@@ -31,10 +31,12 @@ INPUT = {
     'count_measure_failed': (52, 'u32', 2),
     'material_index': (54, 'u16', 1),
     'measurements_total': (55, 'u32', 2),
+    'audit_counter': (57, 'u32', 2),
 }
 HOLDING = {
     'command': (0, 'u16', 1),
     'material': (1, 'u16', 1),
+    'density_kg_m3': (2, 'u16', 1),
 }
 STATUS_BITS = {
     'measuring': 0,
@@ -46,6 +48,8 @@ STATUS_BITS = {
     'frozen_frame': 6,
     'low_quality': 7,
     'tare_missing': 8,
+    'sealed': 9,
+    'params_trial': 10,
 }
 FAULTS = {
     0: 'none',

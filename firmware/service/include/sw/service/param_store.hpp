@@ -32,6 +32,7 @@ struct StoreStatus {
   std::uint64_t generation = 0;
   bool has_previous = false;
   std::string previous_id;
+  ParamSet previous;  // valid when has_previous
   // What open() had to do, for the event log: "" when nothing happened.
   std::string recovery;      // e.g. "rolled back: trial set X never confirmed"
   std::string abandoned_id;  // the set rolled back from or found damaged

@@ -1,0 +1,38 @@
+#pragma once
+// The service port's messages, each a few lines over the settings keeper and
+// the appliance (docs/protocol.md). Registered on a ServiceServer.
+#include <cstdint>
+#include <string>
+
+#include "service_server.hpp"
+#include "settings_keeper.hpp"
+
+namespace sw::app {
+
+// What the service port asks of the running appliance.
+class ApplianceHooks {
+ public:
+  virtual ~ApplianceHooks() = default;
+  virtual bool trigger() = 0;
+  struct Result {
+    std::uint32_t seq = 0;
+    std::uint64_t time_ms = 0;
+    double volume_m3 = 0, mass_kg = 0, level_m = 0, quality = 0;
+    std::uint16_t status = 0, fault_code = 0;
+  };
+  virtual Result last_result() = 0;
+  virtual std::uint32_t uptime_s() = 0;
+  // PNG of picture `kind` of the last measurement; empty if there is none.
+  // `seq` receives the measurement it belongs to.
+  virtual std::string image_png(int kind, std::uint32_t* seq) = 0;
+  virtual std::string selftest(bool* ok) = 0;
+  virtual void reboot() = 0;
+};
+
+struct FirmwareId {
+  std::string version, hash;
+};
+
+void register_service_handlers(ServiceServer& server, SettingsKeeper& keeper, ApplianceHooks& box, const FirmwareId& fw);
+
+}  // namespace sw::app

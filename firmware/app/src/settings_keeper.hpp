@@ -1,0 +1,93 @@
+#pragma once
+// Custody of the box's settings: the parameter store, the event log, the
+// seal and an upload in progress, behind one lock. The service port and the
+// Modbus handler both change settings only through here, so every change is
+// checked against the seal and logged the same way.
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "sw/service/event_log.hpp"
+#include "sw/service/param_set.hpp"
+#include "sw/service/param_store.hpp"
+
+namespace sw::app {
+
+struct KeeperConfig {
+  std::string data_dir;          // DIR/params (slots), DIR/upload.*, DIR/sealed
+  std::string log_path;          // the event log; outside params/ so a factory reset keeps it
+  std::string seal_key_sha256;   // hex; empty: the box cannot be sealed
+};
+
+struct Identity {
+  std::string set_id, set_state;
+  service::Digest set_sha256{};
+  std::uint64_t generation = 0, audit_counter = 0;
+  bool sealed = false;
+};
+
+class SettingsKeeper {
+ public:
+  // Called (under no lock of the keeper) with each set that comes into force.
+  using Apply = std::function<void(const service::ParamSet&)>;
+
+  explicit SettingsKeeper(KeeperConfig c);
+  // Opens log and store; an empty store gets `factory` (confirmed, logged).
+  // Throws ServiceError(store_failed) / std::runtime_error when the data
+  // directory cannot be used.
+  service::ParamSet open(const service::ParamSet& factory);
+  void on_apply(Apply a) { apply_ = std::move(a); }
+
+  [[nodiscard]] Identity identity() const;
+  [[nodiscard]] service::ParamSet current() const;
+
+  // Each throws service::ServiceError with the protocol's code; nothing
+  // changes then (the refusal itself is logged where it concerns the seal).
+  service::ParamSet change(const std::string& key, const nlohmann::json& value, const std::string& source);
+  service::ParamSet commit_bytes(const std::string& bytes, const std::string& source);
+  service::ParamSet confirm(const std::string& source);
+  service::ParamSet rollback(const std::string& source);
+  void on_good_cycle();  // confirms a trial set (MCUboot's "image OK")
+  bool seal(const std::string& source);
+  bool unseal(const std::string& key, const std::string& source);
+  [[nodiscard]] bool sealed() const;
+
+  // Resumable upload, keyed by the SHA-256 of the whole file (SMP-style).
+  std::uint32_t upload_begin(std::uint32_t size, const service::Digest& sha);
+  std::uint32_t upload_chunk(std::uint32_t offset, const std::string& data);
+  struct Verified {
+    service::Digest sha256;
+    std::string set_id;
+    int schema_version;
+  };
+  Verified upload_verify();
+  service::ParamSet upload_commit(const std::string& source);
+
+  [[nodiscard]] std::string active_bytes() const;
+  [[nodiscard]] std::string log_lines(std::uint64_t from, std::size_t max_bytes) const;
+  [[nodiscard]] std::uint64_t log_last_seq() const;
+  void log(const service::LogEvent& e);
+
+ private:
+  service::ParamSet commit_locked(const service::ParamSet& next, const std::string& source, const char* type,
+                                  std::unique_lock<std::mutex>& lk);
+  void refuse_if_sealed(const service::ParamSet& next, const std::string& source, const std::string& what);
+  void write_seal(bool sealed);
+  void applied(const service::ParamSet& p, std::unique_lock<std::mutex>& lk);
+
+  KeeperConfig c_;
+  mutable std::mutex mu_;
+  service::ParamStore store_;
+  service::EventLog log_;
+  bool sealed_ = false;
+  Apply apply_;
+  struct Upload {
+    bool active = false, verified = false;
+    std::uint32_t size = 0, received = 0;
+    service::Digest sha{};
+  } up_;
+};
+
+}  // namespace sw::app
