@@ -20,6 +20,7 @@ add_library(sw_app STATIC
   src/measure_cmd.cpp
   src/measurer.cpp
   src/params_apply.cpp
+  src/params_cmd.cpp
   src/pictures.cpp
   src/png_out.cpp
   src/service_handlers.cpp

@@ -6,6 +6,7 @@
 
 #include "disparity_cmd.hpp"
 #include "measure_cmd.hpp"
+#include "params_cmd.hpp"
 #include "run_cmd.hpp"
 #include "version_cmd.hpp"
 
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   sw::app::add_disparity_command(app, exit_code);
   sw::app::add_measure_command(app, exit_code);
   sw::app::add_run_command(app, exit_code);
+  sw::app::add_params_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   if (version || app.get_subcommands().empty()) {
     sw::app::print_version(std::cout);

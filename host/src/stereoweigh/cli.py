@@ -94,5 +94,280 @@ def diag_status(modbus, trigger, as_json):
     click.echo("fault counters: " + ", ".join(f"{k} {n}" for k, n in counts.items()))
 
 
+# -- parameter sets ---------------------------------------------------------
+
+def _fail(e, code=None):
+    click.echo(f"stereoweigh: {e}", err=True)
+    raise SystemExit(code if code is not None else getattr(e, "exit_code", 6))
+
+
+@main.group()
+def params() -> None:
+    """Build, inspect and check parameter sets (files)."""
+
+
+@params.command("build")
+@click.option("--calib", type=click.Path(exists=True, dir_okay=False, path_type=pathlib.Path), required=True,
+              help="calib.yml (FORMATS.md)")
+@click.option("--settings", type=click.Path(exists=True, dir_okay=False, path_type=pathlib.Path),
+              help="JSON with the settings to change (flat 'matcher.p1' or nested); defaults for the rest")
+@click.option("--id", "set_id", help="the set's name (default: set-DATE-HASH)")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=pathlib.Path), required=True)
+def params_build(calib, settings, set_id, out):
+    """Write a parameter set from a calibration and settings."""
+    from .ops import params as ops
+    from .params.container import SetError
+
+    try:
+        p = ops.build(calib, settings, out, set_id)
+    except SetError as e:
+        _fail(e, 6)
+    click.echo(f"{out}: parameter set {p.id!r} ({out.stat().st_size} bytes)")
+
+
+@params.command("show")
+@click.argument("set_file", type=click.Path(dir_okay=False, path_type=pathlib.Path))
+@click.option("--json", "as_json", is_flag=True)
+def params_show(set_file, as_json):
+    """Every field of a set, metrologically relevant ones marked."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from .ops import params as ops
+    from .params.container import SetError
+    from .params.paramset import FIELDS
+
+    try:
+        p = ops.read(set_file)
+    except SetError as e:
+        _fail(e, 6)
+    if as_json:
+        click.echo(json.dumps({"id": p.id, "settings": p.settings}, indent=1))
+        return
+    t = Table(title=f"{set_file}: {p.id}")
+    for col in ("key", "value", "unit", "M"):
+        t.add_column(col)
+    for k, v in p.settings.items():
+        t.add_row(k, json.dumps(v), FIELDS[k].get("unit", ""), "M" if FIELDS[k]["metrological"] else "")
+    Console().print(t)
+    click.echo("M: metrologically relevant (refused while the box is sealed)")
+
+
+@params.command("diff")
+@click.argument("a", type=click.Path(dir_okay=False, path_type=pathlib.Path))
+@click.argument("b", type=click.Path(dir_okay=False, path_type=pathlib.Path))
+def params_diff(a, b):
+    """Fields that differ (exit 0: none, 1: some)."""
+    from .ops import params as ops
+    from .params.container import SetError
+
+    try:
+        pa, pb = ops.read(a), ops.read(b)
+    except SetError as e:
+        _fail(e, 6)
+    d = ops.diff(pa, pb)
+    for k, va, vb, metro in d:
+        click.echo(f"{'M' if metro else ' '} {k}: {json.dumps(va)} -> {json.dumps(vb)}")
+    click.echo(f"{len(d)} field(s) differ between {pa.id!r} and {pb.id!r}")
+    raise SystemExit(1 if d else 0)
+
+
+@params.command("verify")
+@click.argument("set_file", type=click.Path(dir_okay=False, path_type=pathlib.Path))
+def params_verify(set_file):
+    """Exit 0 only for an intact set of a known schema (6 damaged, 7 newer schema)."""
+    from .ops import params as ops
+
+    code, msg = ops.verify(set_file)
+    click.echo(msg, err=code != 0)
+    raise SystemExit(code)
+
+
+# -- the service port -------------------------------------------------------
+
+def _client(port, baud):
+    from .transport.service import ServiceClient
+
+    return ServiceClient(port, baud)
+
+
+def _service_errors(f):
+    import functools
+
+    @functools.wraps(f)
+    def wrapper(*a, **kw):
+        from .transport.service import ServiceError
+
+        try:
+            return f(*a, **kw)
+        except ServiceError as e:
+            _fail(e)
+    return wrapper
+
+
+port_option = click.option("--port", required=True, metavar="DEV", help="service port (e.g. /dev/ttyUSB0)")
+baud_option = click.option("--baud", type=int, default=115200, show_default=True)
+
+
+@main.command("flash")
+@click.argument("set_file", type=click.Path(dir_okay=False, path_type=pathlib.Path))
+@port_option
+@baud_option
+@_service_errors
+def flash_cmd(set_file, port, baud):
+    """Upload a parameter set, verify it whole, commit it (on trial until the next good measurement).
+
+    An interrupted flash resumes where it stopped when run again."""
+    from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn
+
+    from .ops import flash as ops
+    from .ops import params as pops
+
+    code, msg = pops.verify(set_file)
+    if code:
+        _fail(msg, code)
+    data = set_file.read_bytes()
+    with _client(port, baud) as c, Progress(TextColumn("flash"), BarColumn(), DownloadColumn(),
+                                            transient=True) as bar:
+        task = bar.add_task("flash", total=len(data))
+        rep = ops.flash(c, data, progress=lambda done, total: bar.update(task, completed=done))
+    b, a = rep.before, rep.after
+    if rep.resumed_at:
+        click.echo(f"resumed at offset {rep.resumed_at} of {rep.size}")
+    click.echo(f"before: set {b['set_id']!r} ({b['set_state']}), sha256 {b['set_sha256'][:16]}..., "
+               f"audit counter {b['audit_counter']}")
+    click.echo(f"after:  set {a['set_id']!r} ({a['set_state']}), sha256 {a['set_sha256'][:16]}..., "
+               f"audit counter {a['audit_counter']}")
+    click.echo(f"{rep.size} bytes in {rep.pieces} pieces, {rep.retries} retries; verified and committed")
+
+
+@main.group()
+def box() -> None:
+    """Settings of a box over its service port."""
+
+
+@box.command("identify")
+@port_option
+@baud_option
+@click.option("--json", "as_json", is_flag=True)
+@_service_errors
+def box_identify(port, baud, as_json):
+    """Firmware, parameter set, audit counter and seal."""
+    from .ops import flash as ops
+
+    with _client(port, baud) as c:
+        r = ops.identify(c)
+    if as_json:
+        click.echo(json.dumps(r))
+        return
+    click.echo(f"firmware {r['fw_version']} ({r['fw_hash']}), protocol {r['protocol_version']}, schema "
+               f"{r['schema_version']}")
+    click.echo(f"parameter set {r['set_id']!r} ({r['set_state']}), sha256 {r['set_sha256']}")
+    click.echo(f"audit counter {r['audit_counter']}, {'sealed' if r['sealed'] else 'unsealed'}")
+
+
+@box.command("get")
+@click.argument("key")
+@port_option
+@baud_option
+@_service_errors
+def box_get(key, port, baud):
+    """One setting of the set in force."""
+    with _client(port, baud) as c:
+        r = c.call("get_setting", key=key)
+    click.echo(r["value"])
+
+
+@box.command("set")
+@click.argument("key")
+@click.argument("value")
+@port_option
+@baud_option
+@_service_errors
+def box_set(key, value, port, baud):
+    """Change one setting (VALUE as JSON: 1.5, true, '"E"', '[1,2,3]'): a new set, on trial, logged."""
+    with _client(port, baud) as c:
+        r = c.call("set_setting", key=key, value=value, timeout_s=3.0)
+    click.echo(f"set {r['set_id']!r} in force (on trial)")
+
+
+@box.command("seal")
+@port_option
+@baud_option
+@_service_errors
+def box_seal(port, baud):
+    """Seal the box: metrologically relevant settings refused until unsealed."""
+    with _client(port, baud) as c:
+        c.call("seal")
+    click.echo("sealed")
+
+
+@box.command("unseal")
+@port_option
+@baud_option
+@click.option("--key", prompt=True, hide_input=True, help="the seal key (prompted if not given)")
+@_service_errors
+def box_unseal(port, baud, key):
+    """Unseal with the key configured on the box (logged, a wrong key too)."""
+    with _client(port, baud) as c:
+        c.call("unseal", key=key)
+    click.echo("unsealed")
+
+
+@box.command("confirm")
+@port_option
+@baud_option
+@_service_errors
+def box_confirm(port, baud):
+    """Confirm the set on trial now."""
+    with _client(port, baud) as c:
+        r = c.call("confirm", timeout_s=3.0)
+    click.echo(f"set {r['set_id']!r} confirmed")
+
+
+@box.command("rollback")
+@port_option
+@baud_option
+@_service_errors
+def box_rollback(port, baud):
+    """Back to the previous set."""
+    with _client(port, baud) as c:
+        r = c.call("rollback", timeout_s=3.0)
+    click.echo(f"set {r['set_id']!r} in force")
+
+
+@diag.command("log")
+@click.option("--port", metavar="DEV", help="read the log from the box's service port")
+@click.option("--file", "file_", type=click.Path(exists=True, dir_okay=False, path_type=pathlib.Path),
+              help="or check a copy of the log file")
+@baud_option
+@click.option("--verify", is_flag=True, help="check the hash chain; exit 6 with the first bad sequence number")
+@click.option("--tail", type=int, default=20, show_default=True, help="entries to print (0: all)")
+@_service_errors
+def diag_log(port, file_, baud, verify, tail):
+    """The event log: every change of settings, seal and recovery, chained by hash."""
+    from .ops import event_log as ev
+    from .ops import flash as ops
+
+    if not port and not file_:
+        _fail("give --port DEV or --file FILE", 2)
+    if port:
+        with _client(port, baud) as c:
+            text = ops.read_log(c)
+    else:
+        text = file_.read_text(errors="replace")
+    for e in ev.entries(text)[-tail if tail else None:]:
+        click.echo(f"{e.get('seq')!s:>5} {e.get('time', '')} {e.get('type', '')} [{e.get('source', '')}] "
+                   f"{e.get('old_id', '')} -> {e.get('new_id', '')}: {e.get('details', '')}")
+    if verify:
+        c = ev.check(text)
+        if not c.ok:
+            kind = "torn last entry (power cut)" if c.torn_tail else "BROKEN CHAIN"
+            click.echo(f"log verify: {kind} at seq {c.first_bad_seq}: {c.problem}; {c.entries} entries before it "
+                       "are intact", err=True)
+            raise SystemExit(6)
+        click.echo(f"log verify: intact, {c.entries} entries, audit counter {c.audit_counter}")
+
+
 if __name__ == "__main__":
     main()

@@ -48,12 +48,14 @@ class ServiceClient:
     def __exit__(self, *exc):
         self.close()
 
-    def call(self, name: str, **values) -> dict:
+    def call(self, name: str, timeout_s: float | None = None, retries: int | None = None, **values) -> dict:
         m = fr.MESSAGES[name]
+        timeout_s = self.timeout_s if timeout_s is None else timeout_s
+        retries = self.retries if retries is None else retries
         self.next_id = (self.next_id + 1) & 0xFFFF or 1
         rid = self.next_id
         wire = fr.encode_frame(fr.Frame(m["type"], 0, rid, fr.encode_fields(m["request"], values)))
-        for attempt in range(self.retries + 1):
+        for attempt in range(retries + 1):
             if attempt:
                 self.retried += 1
             try:
@@ -62,7 +64,7 @@ class ServiceClient:
             except (serial.SerialException, OSError) as e:
                 raise ServiceError(f"writing to {self.port} failed: {e}. Check the cable and its driver.",
                                    exit_code=4) from None
-            deadline = time.monotonic() + self.timeout_s
+            deadline = time.monotonic() + timeout_s
             while time.monotonic() < deadline:
                 try:
                     data = self.ser.read(4096)
@@ -86,6 +88,6 @@ class ServiceClient:
                         return fr.decode_fields(m["response"], f.payload)
                     except fr.CodecError:
                         continue  # damaged beyond the CRC's reach: ask again
-        raise ServiceError(f"no answer from the box on {self.port} to {name} after {self.retries + 1} tries "
-                           f"({self.timeout_s:.1f} s each): is it powered, is this its service port, is the "
+        raise ServiceError(f"no answer from the box on {self.port} to {name} after {retries + 1} tries "
+                           f"({timeout_s:.2f} s each): is it powered, is this its service port, is the "
                            f"cable a data cable?", exit_code=3)

@@ -1,0 +1,42 @@
+#include "params_cmd.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sw/service/error.hpp"
+#include "sw/service/param_set.hpp"
+
+namespace sw::app {
+
+void add_params_command(CLI::App& app, int& exit_code) {
+  CLI::App* p = app.add_subcommand("params", "parameter-set files");
+  p->require_subcommand(1);
+  auto path = std::make_shared<std::string>();
+  CLI::App* v = p->add_subcommand("verify", "check a parameter-set file as the firmware reads it");
+  v->add_option("file", *path, "parameter-set file")->required();
+  v->callback([path, &exit_code] {
+    std::ifstream in(*path, std::ios::binary);
+    if (!in) {
+      std::cerr << "stereoweighd: cannot read " << *path << "\n";
+      exit_code = 6;
+      return;
+    }
+    std::ostringstream s;
+    s << in.rdbuf();
+    try {
+      const service::ParamSet set = service::ParamSet::from_container(s.str());
+      nlohmann::json out = {{"id", set.id}, {"sha256", service::hex(set.sha256)},
+                            {"schema_version", service::Schema::get().version()}, {"settings", set.settings()}};
+      std::cout << out.dump() << "\n";
+      exit_code = 0;
+    } catch (const service::ServiceError& e) {
+      std::cerr << "stereoweighd: " << *path << ": " << e.what() << "\n";
+      exit_code = 6;
+    }
+  });
+}
+
+}  // namespace sw::app

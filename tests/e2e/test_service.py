@@ -1,0 +1,309 @@
+"""The service port against the real daemon: flashing through a noisy and
+an interrupted link, trial then confirm, the event log's chain, the seal.
+
+The link is two pseudo-terminal pairs joined by a proxy thread that drops or
+flips a given fraction of the bytes in both directions (and can be cut)."""
+
+import hashlib
+import json
+import os
+import pty
+import random
+import select
+import shutil
+import subprocess
+import sys
+import threading
+import time
+import tty
+
+import pytest
+
+from conftest import ROOT
+from stereoweigh import modbus_map as mm
+from stereoweigh.sim import catalog
+from stereoweigh.transport.modbus import ModbusBox
+from test_appliance import SCENES, Daemon, wait_for
+
+CLI = [sys.executable, "-m", "stereoweigh.cli"]
+KEY = "open-sesame"
+
+
+class LossyLink:
+    def __init__(self, rate=0.0, seed=1):
+        self.rate, self.rng = rate, random.Random(seed)
+        self.box_m, self.box_s = pty.openpty()
+        self.host_m, self.host_s = pty.openpty()
+        for fd in (self.box_s, self.host_s):
+            tty.setraw(fd)
+        self.box_path, self.host_path = os.ttyname(self.box_s), os.ttyname(self.host_s)
+        self.cut = False
+        self.forwarded = {"to_box": 0, "to_host": 0}
+        self.damaged = {"to_box": 0, "to_host": 0}
+        self.cut_after_to_box = None  # cut the link once this many bytes went to the box
+        self.stop = False
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _mangle(self, data, way):
+        out = bytearray()
+        for b in data:
+            r = self.rng.random()
+            if r < self.rate / 2:
+                self.damaged[way] += 1
+                continue  # dropped
+            if r < self.rate:
+                self.damaged[way] += 1
+                b ^= 1 << self.rng.randrange(8)  # flipped
+            out.append(b)
+        return bytes(out)
+
+    def _run(self):
+        pairs = {self.box_m: (self.host_m, "to_host"), self.host_m: (self.box_m, "to_box")}
+        while not self.stop:
+            rd, _, _ = select.select(list(pairs), [], [], 0.05)
+            for fd in rd:
+                try:
+                    data = os.read(fd, 4096)
+                except OSError:
+                    continue
+                dst, way = pairs[fd]
+                if self.cut_after_to_box is not None and way == "to_box" and \
+                        self.forwarded["to_box"] + len(data) > self.cut_after_to_box:
+                    self.cut = True
+                if self.cut:
+                    continue
+                self.forwarded[way] += len(data)
+                os.write(dst, self._mangle(data, way))
+
+    def close(self):
+        self.stop = True
+        self.thread.join(timeout=2)
+        for fd in (self.box_m, self.box_s, self.host_m, self.host_s):
+            os.close(fd)
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    src = catalog.ensure(SCENES, "lab-3l")
+    dst = tmp_path_factory.mktemp("scene") / "lab-3l"
+    shutil.copytree(src, dst)
+    return dst
+
+
+@pytest.fixture
+def link():
+    links = []
+
+    def make(rate=0.0, seed=1):
+        lk = LossyLink(rate, seed)
+        links.append(lk)
+        return lk
+    yield make
+    for lk in links:
+        lk.close()
+
+
+@pytest.fixture
+def box(daemon, scene, tmp_path):
+    started = []
+
+    def start(link, period=0.0, key=None, data_dir=None, cmd=None):
+        service = {"device": link.box_path}
+        if key:
+            service["seal_key_sha256"] = hashlib.sha256(key.encode()).hexdigest()
+        extra = {"service": service, "data_dir": str(data_dir or tmp_path / "data")}
+        d = Daemon(cmd or [str(daemon)], scene, tmp_path, period=period, extra=extra)
+        started.append(d)
+        return d
+    yield start
+    for d in started:
+        if d.proc.poll() is None:
+            assert d.stop() == 0
+
+
+def cli(*args, timeout=300):
+    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True, timeout=timeout,
+                          cwd=ROOT)
+
+
+def identify(port):
+    r = cli("box", "identify", "--port", port, "--json")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def make_set(tmp_path, scene, name, density):
+    s = tmp_path / f"{name}.json"
+    s.write_text(json.dumps({"materials.medium_kg_m3": density}))
+    out = tmp_path / f"{name}.swps"
+    r = cli("params", "build", "--calib", scene / "calib.yml", "--settings", s, "--id", name, "--out", out)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_a_set_built_on_the_laptop_is_read_by_the_firmware_and_back(daemon, scene, tmp_path, link, box):
+    """One container format: the C++ reader accepts the Python builder's set, and the set the box made
+    from its configuration (downloaded over the port) passes the host's verify."""
+    out = make_set(tmp_path, scene, "lab-1600", 1600)
+    r = subprocess.run([str(daemon), "params", "verify", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    fw = json.loads(r.stdout)
+    assert fw["id"] == "lab-1600" and fw["settings"]["materials.medium_kg_m3"] == 1600
+    assert fw["sha256"] == hashlib.sha256(out.read_bytes()[44:]).hexdigest()  # over id field + payload
+    lk = link()
+    box(lk)
+    from stereoweigh.transport.service import ServiceClient
+    with ServiceClient(lk.host_path) as c:
+        data, off = b"", 0
+        while True:
+            r = c.call("download", offset=off, max=1024)
+            data += r["data"]
+            off += len(r["data"])
+            if off >= r["total"]:
+                break
+    got = tmp_path / "factory.swps"
+    got.write_bytes(data)
+    v = cli("params", "verify", got)
+    assert v.returncode == 0, v.stderr
+    assert "'factory'" in v.stdout
+
+
+def test_flash_through_a_link_dropping_and_flipping_one_percent(scene, tmp_path, link, box):
+    lk = link(rate=0.01, seed=7)
+    d = box(lk, period=0.0)
+    before = None
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        before = mb.read().values
+    out = make_set(tmp_path, scene, "lab-1610", 1610)
+    r = cli("flash", out, "--port", lk.host_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "verified and committed" in r.stdout
+    assert lk.damaged["to_box"] > 10 and lk.damaged["to_host"] > 3, lk.damaged
+    ident = identify(lk.host_path)
+    assert ident["set_id"] == "lab-1610" and ident["set_state"] == "trial"
+    assert ident["set_sha256"] == hashlib.sha256(out.read_bytes()[44:]).hexdigest()
+    # the set is in force: a measurement uses its density, and confirms it
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        mb.write("command", 1)
+        v = wait_for(mb, lambda v: v["seq"] >= 1, timeout=60)
+        assert v["param_set_id"] > before["param_set_id"]
+        assert abs(v["mass_kg"] - v["volume_m3"] * 1610) <= 1e-3 * v["mass_kg"]
+    assert identify(lk.host_path)["set_state"] == "confirmed"
+    print(f"flash through 1 % damage: {lk.damaged} bytes damaged of {lk.forwarded}; {r.stdout.strip()}")
+
+
+def test_an_interrupted_flash_resumes_from_its_offset(scene, tmp_path, link, box):
+    lk = link()
+    box(lk)
+    out = make_set(tmp_path, scene, "lab-1620", 1620)
+    size = out.stat().st_size
+    lk.cut_after_to_box = size // 2  # the cable is pulled halfway
+    r = cli("flash", out, "--port", lk.host_path)
+    assert r.returncode == 3, r.stdout + r.stderr  # no answer: documented exit code
+    assert "no answer" in r.stderr
+    lk.cut, lk.cut_after_to_box = False, None     # plugged in again
+    r = cli("flash", out, "--port", lk.host_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    resumed = int(r.stdout.split("resumed at offset ")[1].split()[0])
+    assert 0 < resumed < size, r.stdout  # the pieces the box had were not sent again
+    assert identify(lk.host_path)["set_id"] == "lab-1620"
+
+
+def test_a_set_that_never_confirms_is_rolled_back_after_a_restart(scene, tmp_path, link, box):
+    lk = link()
+    d = box(lk, period=0.0, data_dir=tmp_path / "box")
+    old = identify(lk.host_path)["set_id"]
+    out = make_set(tmp_path, scene, "lab-never", 1700)
+    assert cli("flash", out, "--port", lk.host_path).returncode == 0
+    assert identify(lk.host_path)["set_state"] == "trial"
+    assert d.stop() == 0  # power cycle before any measurement
+    box(lk, period=0.0, data_dir=tmp_path / "box")
+    ident = identify(lk.host_path)
+    assert ident["set_id"] == old and ident["set_state"] == "confirmed"
+    log = cli("diag", "log", "--port", lk.host_path, "--verify", "--tail", "0")
+    assert log.returncode == 0, log.stderr
+    assert "param_recovery" in log.stdout and "lab-never" in log.stdout and "never confirmed" in log.stdout
+
+
+def test_an_edited_or_deleted_log_entry_is_found_with_its_sequence_number(scene, tmp_path, link, box):
+    lk = link()
+    data = tmp_path / "box"
+    d = box(lk, data_dir=data)
+    for n in (1650, 1660, 1670):  # a few entries: commits and their rollbacks
+        assert cli("flash", make_set(tmp_path, scene, f"s{n}", n), "--port", lk.host_path).returncode == 0
+        assert cli("box", "rollback", "--port", lk.host_path).returncode == 0
+    ok = cli("diag", "log", "--port", lk.host_path, "--verify")
+    assert ok.returncode == 0 and "intact" in ok.stdout, ok.stdout + ok.stderr
+    assert d.stop() == 0
+    path = data / "events.log"
+    lines = path.read_text().splitlines(keepends=True)
+    assert len(lines) >= 7
+    edited = lines[:]
+    edited[3] = edited[3].replace('"details":"', '"details":"(quietly changed) ', 1)
+    assert edited[3] != lines[3]
+    path.write_text("".join(edited))
+    box(lk, data_dir=data)
+    r = cli("diag", "log", "--port", lk.host_path, "--verify")
+    assert r.returncode == 6, r.stdout + r.stderr
+    assert "BROKEN CHAIN at seq 4" in r.stderr
+
+
+def test_a_deleted_log_entry_is_found(scene, tmp_path, link, box):
+    lk = link()
+    data = tmp_path / "box"
+    d = box(lk, data_dir=data)
+    for n in (1650, 1660):
+        assert cli("flash", make_set(tmp_path, scene, f"s{n}", n), "--port", lk.host_path).returncode == 0
+        assert cli("box", "rollback", "--port", lk.host_path).returncode == 0
+    assert d.stop() == 0
+    path = data / "events.log"
+    lines = path.read_text().splitlines(keepends=True)
+    del lines[2]
+    path.write_text("".join(lines))
+    box(lk, data_dir=data)
+    r = cli("diag", "log", "--port", lk.host_path, "--verify")
+    assert r.returncode == 6, r.stdout + r.stderr
+    assert "BROKEN CHAIN at seq 3" in r.stderr
+
+
+def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(scene, tmp_path, link, box):
+    lk = link()
+    d = box(lk, key=KEY)
+    ident = identify(lk.host_path)
+    assert ident["sealed"] == 1
+    audit0 = ident["audit_counter"]
+    # over the protocol
+    r = cli("box", "set", "calibration.T", "[-0.1205, 0, 0]", "--port", lk.host_path)
+    assert r.returncode == 5 and "sealed" in r.stderr, r.stdout + r.stderr
+    # over Modbus: the density of the selected material
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        before = mb.read().values
+        assert before["status"] & (1 << 9)  # sealed bit
+        resp = mb.client.write_register(mm.HOLDING["density_kg_m3"][0], 1700, slave=1)
+        assert resp.isError() and resp.exception_code == 1
+    # a non-metrological setting is allowed while sealed
+    assert cli("box", "set", "schedule.period_s", "0", "--port", lk.host_path).returncode == 0
+    assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
+    # a wrong key is refused (and logged), the right one unseals
+    r = cli("box", "unseal", "--key", "guess", "--port", lk.host_path)
+    assert r.returncode == 5 and "wrong unseal key" in r.stderr
+    assert identify(lk.host_path)["sealed"] == 1
+    assert cli("box", "unseal", "--key", KEY, "--port", lk.host_path).returncode == 0
+    r = cli("box", "set", "calibration.T", "[-0.1205, 0, 0]", "--port", lk.host_path)
+    assert r.returncode == 0, r.stderr
+    assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
+    assert cli("box", "get", "calibration.T", "--port", lk.host_path).stdout.strip() == "[-0.1205,0,0]"
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        resp = mb.client.write_register(mm.HOLDING["density_kg_m3"][0], 1700, slave=1)
+        assert not resp.isError()
+        v = wait_for(mb, lambda v: v["audit_counter"] > audit0 + 3)
+        assert not v["status"] & (1 << 9)
+    assert cli("box", "seal", "--port", lk.host_path).returncode == 0
+    log = cli("diag", "log", "--port", lk.host_path, "--verify", "--tail", "0")
+    assert log.returncode == 0, log.stderr
+    types = [line.split()[2] for line in log.stdout.splitlines() if line[:5].strip().isdigit()]
+    assert types.count("refused_sealed") == 2, log.stdout  # protocol and Modbus attempts
+    for t in ("unseal_refused", "unseal", "param_change", "seal"):
+        assert t in types, (t, types)
+    assert identify(lk.host_path)["audit_counter"] >= audit0 + 7
