@@ -3,15 +3,16 @@
 # service protocol's frames and messages. No hardware, no threads, no
 # science: app wires it to the serial port and the measuring loop.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+get_filename_component(sw_root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)  # also built alone by fuzz/
 set(gen ${CMAKE_BINARY_DIR}/generated)
 set(decl ${CMAKE_CURRENT_SOURCE_DIR}/declarations)
 add_custom_command(OUTPUT ${gen}/param_schema_decl.hpp
-  COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/gen/service_decl.py schema cpp ${gen}/param_schema_decl.hpp
-  DEPENDS ${decl}/param_schema.json ${CMAKE_SOURCE_DIR}/tools/gen/service_decl.py
+  COMMAND Python3::Interpreter ${sw_root}/tools/gen/service_decl.py schema cpp ${gen}/param_schema_decl.hpp
+  DEPENDS ${decl}/param_schema.json ${sw_root}/tools/gen/service_decl.py
   COMMENT "param_schema_decl.hpp from param_schema.json")
 add_custom_command(OUTPUT ${gen}/service_decl.hpp
-  COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/gen/service_decl.py protocol cpp ${gen}/service_decl.hpp
-  DEPENDS ${decl}/protocol.json ${CMAKE_SOURCE_DIR}/tools/gen/service_decl.py
+  COMMAND Python3::Interpreter ${sw_root}/tools/gen/service_decl.py protocol cpp ${gen}/service_decl.hpp
+  DEPENDS ${decl}/protocol.json ${sw_root}/tools/gen/service_decl.py
   COMMENT "service_decl.hpp from protocol.json")
 
 add_library(sw_service STATIC

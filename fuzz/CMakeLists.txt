@@ -1,0 +1,24 @@
+# libFuzzer targets for what reads bytes from outside: the service port's
+# frame decoder and message parser, the parameter-set container and the
+# event-log checker. Built on its own with clang (tools/test, suite fuzz):
+#   cmake -S fuzz -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
+cmake_minimum_required(VERSION 3.25)
+project(stereoweigh_fuzz LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "libFuzzer needs clang: -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(ZLIB REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_library(sw_warnings INTERFACE)
+# Everything instrumented for coverage and checked by ASan (leaks included) and UBSan.
+add_compile_options(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                    -fno-sanitize-recover=all)
+add_link_options(-fsanitize=address,undefined)
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../firmware/service service)
+add_executable(fuzz_service fuzz_service.cpp)
+target_link_options(fuzz_service PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_service PRIVATE sw_service)
