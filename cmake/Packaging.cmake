@@ -6,7 +6,8 @@ install(FILES ${CMAKE_SOURCE_DIR}/packaging/stereoweighd.service DESTINATION lib
 install(FILES ${CMAKE_SOURCE_DIR}/packaging/stereoweighd.conf DESTINATION /etc/stereoweigh)
 install(FILES ${CMAKE_SOURCE_DIR}/packaging/60-stereoweigh.rules DESTINATION lib/udev/rules.d)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/docs/modbus.md ${CMAKE_SOURCE_DIR}/docs/volume.md
-              ${CMAKE_SOURCE_DIR}/docs/disparity.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+              ${CMAKE_SOURCE_DIR}/docs/disparity.md ${CMAKE_SOURCE_DIR}/docs/service.md ${CMAKE_SOURCE_DIR}/docs/params.md
+              ${CMAKE_SOURCE_DIR}/docs/protocol.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/hw/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME hardware.md)
 install(FILES ${CMAKE_SOURCE_DIR}/hw/stereoweigh-overlay.dts DESTINATION ${CMAKE_INSTALL_DATADIR}/stereoweigh)
 
@@ -24,7 +25,7 @@ else()
 endif()
 # Named explicitly: dpkg-shlibdeps cannot read arm64 binaries on the build host.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libopencv-core406, libopencv-imgproc406, libpng16-16, libmodbus5, libgpiod2, libsystemd0, libspdlog1.10, libfmt9")
+    "libopencv-core406, libopencv-imgproc406, libpng16-16, libmodbus5, libgpiod2, libsystemd0, libspdlog1.10, libfmt9, libssl3, zlib1g")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_SOURCE_DIR}/packaging/conffiles")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 include(CPack)

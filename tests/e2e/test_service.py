@@ -307,3 +307,43 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
     for t in ("unseal_refused", "unseal", "param_change", "seal"):
         assert t in types, (t, types)
     assert identify(lk.host_path)["audit_counter"] >= audit0 + 7
+
+
+def test_trigger_result_images_selftest_status_stream_and_reboot(scene, tmp_path, link, box):
+    import struct
+    from stereoweigh.transport.service import ServiceClient
+    lk = link()
+    d = box(lk)
+    with ServiceClient(lk.host_path) as c:
+        assert c.call("trigger")["queued"] == 1
+        t0 = time.monotonic()
+        while c.call("last_result")["seq"] < 1:
+            assert time.monotonic() - t0 < 60, "no measurement"
+            time.sleep(0.2)
+        res = c.call("last_result")
+        with ModbusBox("127.0.0.1", d.port) as mb:
+            v = mb.read().values
+        assert res["seq"] == v["seq"] and abs(res["volume_m3"] - v["volume_m3"]) <= 1e-6 * max(1, v["volume_m3"])
+        sizes = {}
+        for kind in range(6):
+            png, off, seq = b"", 0, 0
+            while True:
+                r = c.call("image", kind=kind, seq=seq, offset=off, max=4000)
+                seq = r["seq"]
+                png += r["data"]
+                off += len(r["data"])
+                if off >= r["total"]:
+                    break
+            assert png[:8] == b"\x89PNG\r\n\x1a\n", kind
+            sizes[kind] = struct.unpack(">II", png[16:24])  # IHDR width, height
+        assert sizes[0] == sizes[1] and sizes[2] == sizes[3] == sizes[4] == sizes[5]
+        st = c.call("selftest", timeout_s=5)
+        report = json.loads(st["report"])
+        assert st["ok"] == 1 and report["capture"] == "ok" and 0 <= report["skew_us"] <= report["skew_limit_us"]
+        c.call("status", interval_ms=200)
+        time.sleep(1.0)
+        c.call("status", interval_ms=0)
+        assert len(c.unsolicited) >= 3  # the stream arrived between the two requests
+        c.call("reboot")
+    assert d.proc.wait(timeout=20) == 75  # systemd starts it again (Restart=on-failure)
+    d.log.close()
