@@ -57,6 +57,9 @@ class Daemon:
                "capture": {"timeout_ms": 300, "skew_limit_us": 200, "retries": 2}, "material": 1, "threads": 2,
                "watchdog": {"stall_s": stall_s}, "data_dir": str(tmp / f"data-{self.port}")}
         for k, v in (extra or {}).items():
+            if v is None:
+                cfg.pop(k, None)  # a key left out
+                continue
             cfg[k] = {**cfg[k], **v} if isinstance(v, dict) and isinstance(cfg.get(k), dict) else v
         self.config = tmp / f"run-{self.port}.json"
         self.config.write_text(json.dumps(cfg))

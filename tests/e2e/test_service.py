@@ -108,11 +108,13 @@ def link():
 def box(daemon, scene, tmp_path):
     started = []
 
-    def start(link, period=0.0, key=None, data_dir=None, cmd=None):
+    def start(link, period=0.0, key=None, data_dir=None, cmd=None, tare_images=True):
         service = {"device": link.box_path}
         if key:
             service["seal_key_sha256"] = hashlib.sha256(key.encode()).hexdigest()
         extra = {"service": service, "data_dir": str(data_dir or tmp_path / "data")}
+        if not tare_images:
+            extra["tare"] = None
         d = Daemon(cmd or [str(daemon)], scene, tmp_path, period=period, extra=extra)
         started.append(d)
         return d
@@ -347,3 +349,48 @@ def test_trigger_result_images_selftest_status_stream_and_reboot(scene, tmp_path
         c.call("reboot")
     assert d.proc.wait(timeout=20) == 75  # systemd starts it again (Restart=on-failure)
     d.log.close()
+
+
+def measure_once(mb, after_seq):
+    mb.write("command", 1)
+    return wait_for(mb, lambda v: v["seq"] > after_seq and not v["status"] & 1, timeout=60)
+
+
+def test_a_tare_taken_over_modbus_is_stored_and_survives_a_restart_even_sealed(scene, tmp_path, link, box):
+    lk = link()
+    data = tmp_path / "box"
+    # no tare images in the configuration: the tare can only come from command 2
+    d = box(lk, key=KEY, data_dir=data, tare_images=False)
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        v = mb.read().values
+        assert v["status"] & (1 << 8) and v["status"] & (1 << 9)  # tare missing, sealed
+        mb.write("command", 2)  # zero setting: allowed while sealed
+        wait_for(mb, lambda v: not v["status"] & (1 << 8) and not v["status"] & 1)
+    assert identify(lk.host_path)["sealed"] == 1
+    tare_hash = json.loads(cli("box", "get", "tare.sha256", "--port", lk.host_path).stdout)
+    assert len(tare_hash) == 64
+    stored = data / "params" / f"tare-{tare_hash}.pfm"
+    assert hashlib.sha256(stored.read_bytes()).hexdigest() == tare_hash
+    assert d.stop() == 0
+    d2 = box(lk, key=KEY, data_dir=data, tare_images=False)  # power cycle
+    with ModbusBox("127.0.0.1", d2.port) as mb:
+        v = mb.read().values
+        assert not v["status"] & (1 << 8), "the stored tare was lost over the restart"
+        v = measure_once(mb, 0)
+        assert v["status"] & 2  # valid
+    log = cli("diag", "log", "--port", lk.host_path, "--verify", "--tail", "0")
+    assert log.returncode == 0 and " tare [modbus]" in log.stdout, log.stdout
+
+
+def test_the_region_of_interest_limits_what_is_measured(scene, tmp_path, link, box):
+    lk = link()
+    d = box(lk)
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        full = measure_once(mb, 0)
+        assert full["volume_m3"] > 0.002
+        r = cli("box", "set", "mount.roi", "[0.75, 0, 1, 1]", "--port", lk.host_path)
+        assert r.returncode == 0, r.stderr
+        part = measure_once(mb, full["seq"])
+    assert part["volume_m3"] < 0.1 * full["volume_m3"], (part["volume_m3"], full["volume_m3"])
+    bad = cli("box", "set", "mount.roi", "[0.5, 0, 0.2, 1]", "--port", lk.host_path)
+    assert bad.returncode == 5 and "x0 < x1" in bad.stderr

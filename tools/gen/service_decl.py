@@ -53,7 +53,7 @@ def python(kind, d):
 
 def docs_schema(d):
     out = [f"# {d['title']}", "", f"Schema version **{d['schema_version']}**. Generated from "
-           f"`{SOURCES['schema'].relative_to(ROOT)}` by `tools/gen/service_decl.py`; do not edit.", "", d["note"], "",
+           f"`{SOURCES['schema'].relative_to(ROOT)}` by `tools/gen/service_decl.py`; do not edit.", "", d["note"], "", "Types: " + d["types"] + ".", "",
            "| key | type | default | range | unit | metrological | meaning |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for f in d["fields"]:
         rng = "|".join(f["values"]) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")

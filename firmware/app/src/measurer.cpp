@@ -13,6 +13,7 @@ double ms(Clock::time_point t0) { return std::chrono::duration<double, std::mill
 
 Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex, const MeasurerSettings& s)
     : calib_(calib), set_(s), mp_(s.matcher), meas_(s.measure), ex_(ex) {
+  meas_.view_fraction = (s.roi[2] - s.roi[0]) * (s.roi[3] - s.roi[1]);
   rect_ = core::rectify(calib_);
   map_l_ = core::make_remap(calib_, rect_, 0);
   map_r_ = core::make_remap(calib_, rect_, 1);
@@ -30,6 +31,7 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
   core::Gray8 a = core::remap(l, map_l_, &out_l), b = core::remap(r, map_r_, &out_r);
   core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
   core::mask_unseen(m.disp, out_l, out_r, set_.border_px);
+  mask_outside_roi(m.disp);
   core::Disparity d = std::move(m.disp);
   if (keep) {
     m.disp = core::Disparity(d.width(), d.height());
@@ -42,16 +44,35 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
   return d;
 }
 
+void Measurer::mask_outside_roi(core::Disparity& d) const {
+  const int W = d.width(), H = d.height();
+  const int x0 = static_cast<int>(std::floor(set_.roi[0] * W)), y0 = static_cast<int>(std::floor(set_.roi[1] * H));
+  const int x1 = static_cast<int>(std::ceil(set_.roi[2] * W)), y1 = static_cast<int>(std::ceil(set_.roi[3] * H));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (x < x0 || x >= x1 || y < y0 || y >= y1) d.at(x, y) = INFINITY;
+}
+
+void Measurer::set_tare_map(core::Disparity d) {
+  if (d.width() != rect_.width || d.height() != rect_.height)
+    throw core::Error(core::ErrorCode::kSizeMismatch, "stored tare is " + std::to_string(d.width()) + "x" +
+                                                          std::to_string(d.height()) + ", the rectified frame " +
+                                                          std::to_string(rect_.width) + "x" + std::to_string(rect_.height));
+  tare_ = std::move(d);
+}
+
 void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
   core::Disparity d = disparity(l, r, nullptr, nullptr, nullptr);
-  // a tare the measurement could not use is refused before it replaces the old one
+  // A tare the measurement could not use is refused before it replaces the
+  // old one; counted over the region of interest, the part that is measured.
+  const double roi_px = (set_.roi[2] - set_.roi[0]) * (set_.roi[3] - set_.roi[1]) * d.width() * d.height();
   long valid = 0;
   for (int y = 0; y < d.height(); ++y)
     for (int x = 0; x < d.width(); ++x) valid += std::isfinite(d.at(x, y)) ? 1 : 0;
-  if (static_cast<double>(valid) < meas_.min_valid_fraction * d.width() * d.height())
+  if (static_cast<double>(valid) < meas_.min_valid_fraction * roi_px)
     throw core::Error(core::ErrorCode::kNoTexture, "tare refused: only " +
-                                                       std::to_string(100.0 * static_cast<double>(valid) / (1.0 * d.width() * d.height())) +
-                                                       " % of the view has a disparity");
+                                                       std::to_string(100.0 * static_cast<double>(valid) / roi_px) +
+                                                       " % of the region of interest has a disparity");
   tare_ = std::move(d);
 }
 

@@ -30,6 +30,8 @@ struct MeasurerSettings {
   // The matcher's census window and border replication make the outermost
   // pixels unreliable; they are treated as unmeasured.
   int border_px = 4;
+  // Region of interest, fractions of the rectified frame: x0, y0, x1, y1.
+  double roi[4] = {0, 0, 1, 1};
   core::MatcherParams matcher;    // min_disp / max_disp are set from the distances
   core::MeasureParams measure;
 };
@@ -41,6 +43,10 @@ class Measurer {
   // Throws core::Error (sizes, texture); the previous tare stays in force.
   void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right);
   [[nodiscard]] bool has_tare() const { return !tare_.empty(); }
+  [[nodiscard]] const core::Disparity& tare() const { return tare_; }
+  // A stored tare (its disparity map); throws core::Error(kSizeMismatch)
+  // when it does not fit this calibration's rectified frame.
+  void set_tare_map(core::Disparity d);
   // Throws core::Error; nothing of the measurer's state changes then.
   [[nodiscard]] Measurement measure(const core::Gray8& raw_left, const core::Gray8& raw_right,
                                     const core::Material& material);
@@ -49,6 +55,7 @@ class Measurer {
  private:
   core::Disparity disparity(const core::Gray8& l, const core::Gray8& r, core::Gray8* rl, core::Gray8* rr,
                             core::MatchResult* keep);
+  void mask_outside_roi(core::Disparity& d) const;
   core::StereoCalibration calib_;
   MeasurerSettings set_;
   core::Rectification rect_;

@@ -1,5 +1,7 @@
 #include "params_apply.hpp"
 
+#include "sw/service/error.hpp"
+
 namespace sw::app {
 namespace {
 using service::ParamSet;
@@ -53,6 +55,8 @@ MeasurerSettings measurer_settings_of(const ParamSet& p) {
   s.min_distance_m = p.f64("mount.min_distance_m");
   s.max_distance_m = p.f64("mount.max_distance_m");
   s.border_px = p.i("mount.border_px");
+  const auto roi = p.v("mount.roi");
+  for (int i = 0; i < 4; ++i) s.roi[i] = roi[static_cast<std::size_t>(i)];
   s.matcher.sgm.p1 = p.i("matcher.p1");
   s.matcher.sgm.p2 = p.i("matcher.p2");
   s.matcher.sgm.uniqueness = p.i("matcher.uniqueness_pct");
@@ -83,6 +87,15 @@ core::Material material_of(const ParamSet& p, int index) {
   if (d != m.density_kg_m3) m.source = "parameter set " + p.id;
   m.density_kg_m3 = d;
   return m;
+}
+
+void check_consistent(const ParamSet& p) {
+  auto bad = [](const std::string& why) { throw service::ServiceError(service::Err::k_out_of_range, why); };
+  const auto roi = p.v("mount.roi");
+  if (!(roi[0] < roi[2] && roi[1] < roi[3])) bad("mount.roi: x0 < x1 and y0 < y1 are needed");
+  if (!(p.f64("mount.min_distance_m") < p.f64("mount.max_distance_m")))
+    bad("mount.min_distance_m must be below mount.max_distance_m");
+  if (p.i("matcher.p2") < p.i("matcher.p1")) bad("matcher.p2 must be at least matcher.p1");
 }
 
 bool changes_measuring(const ParamSet& a, const ParamSet& b) {

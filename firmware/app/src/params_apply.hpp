@@ -19,6 +19,9 @@ namespace sw::app {
 // Material 0..2 with the set's density (porosity rules from the default table).
 [[nodiscard]] core::Material material_of(const service::ParamSet& p, int index);
 [[nodiscard]] const char* density_key(int index);
+// Relations between fields the schema cannot state (roi corners, distance
+// order, P2 >= P1); throws service::ServiceError(out_of_range).
+void check_consistent(const service::ParamSet& p);
 // True when the change needs a new measurer (and a new tare).
 [[nodiscard]] bool changes_measuring(const service::ParamSet& a, const service::ParamSet& b);
 

@@ -311,9 +311,23 @@ class Appliance : public ApplianceHooks {
     return code;
   }
 
+  // The stored tare of the set in force; else, for replay and demos, the
+  // tare pair named in the configuration (taken anew at every start, never
+  // stored).
   void build_measurer() {
     measurer_ = std::make_unique<Measurer>(calibration_of(set_), pool_, measurer_settings_of(set_));
-    if (!c_.tare_left.empty()) {
+    std::string why;
+    if (auto t = keeper_.load_tare(&why)) {
+      try {
+        measurer_->set_tare_map(std::move(*t));
+        log_measure_->info("stored tare {}... in force", set_.s("tare.sha256").substr(0, 16));
+      } catch (const core::Error& e) {
+        log_measure_->warn("stored tare refused: {}", e.what());
+      }
+    } else if (!set_.s("tare.sha256").empty()) {
+      log_measure_->warn("{}: take a tare (command 2) with the hopper empty", why);
+    }
+    if (!measurer_->has_tare() && !c_.tare_left.empty()) {
       try {
         measurer_->set_tare(core::read_png_gray(c_.tare_left), core::read_png_gray(c_.tare_right));
       } catch (const core::Error& e) {
@@ -454,7 +468,12 @@ class Appliance : public ApplianceHooks {
         measurer_->set_tare(o.pair.left.image, o.pair.right.image);
         pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
         pub_.fault_code = 0;
-        log_measure_->info("tare taken");
+        try {
+          keeper_.store_tare(measurer_->tare(), "modbus");
+          log_measure_->info("tare taken and stored");
+        } catch (const std::exception& e) {
+          log_measure_->warn("tare taken but not stored (lost at the next restart): {}", e.what());
+        }
         return;
       }
       if (!measurer_->has_tare()) {

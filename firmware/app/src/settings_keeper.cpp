@@ -1,9 +1,16 @@
 #include "settings_keeper.hpp"
 
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <sstream>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "params_apply.hpp"
+#include "sw/core/image/error.hpp"
+#include "sw/core/image/pfm.hpp"
 #include "sw/service/container.hpp"
 #include "sw/service/error.hpp"
 
@@ -101,9 +108,22 @@ void SettingsKeeper::applied(const ParamSet& p, std::unique_lock<std::mutex>& lk
   lk.lock();
 }
 
-ParamSet SettingsKeeper::commit_locked(const ParamSet& next_in, const std::string& source, const char* type,
+ParamSet SettingsKeeper::commit_locked(const ParamSet& next_given, const std::string& source, const char* type,
                                        std::unique_lock<std::mutex>& lk) {
   const ParamSet cur = store_.status().set;
+  ParamSet next_in = next_given;
+  check_consistent(next_in);
+  // A set from the laptop carries no tare: the box keeps its own as long as
+  // what the tare depends on (calibration, mount, matcher) is unchanged.
+  if (next_in.s("tare.sha256").empty() && !cur.s("tare.sha256").empty() && !changes_measuring(cur, next_in)) {
+    const std::string keep_id = next_in.id;
+    next_in = next_in.with("tare.sha256", cur.s("tare.sha256"));
+    next_in.id = keep_id;
+  }
+  const std::string tare = next_in.s("tare.sha256");
+  if (!tare.empty() && !fs::exists(tare_path(tare)))
+    throw ServiceError(Err::k_invalid_set, "the set names tare " + tare.substr(0, 12) + "..., which this box does not hold: "
+                                           "take a tare (Modbus command 2) after flashing a set without one");
   refuse_if_sealed(next_in, source, type);
   if (store_.status().state == service::SetState::kTrial)
     throw ServiceError(Err::k_busy, "the set in force ('" + cur.id + "') is on trial: confirm or roll back first");
@@ -111,8 +131,78 @@ ParamSet SettingsKeeper::commit_locked(const ParamSet& next_in, const std::strin
   store_.commit(bytes);
   const ParamSet now = store_.status().set;
   log_.append({type, source, cur.id, now.id, changes(cur, now) + "; on trial", now.metrological_diff(cur)});
+  collect_tares();
   applied(now, lk);
   return now;
+}
+
+std::string SettingsKeeper::tare_path(const std::string& sha) const { return c_.data_dir + "/params/tare-" + sha + ".pfm"; }
+
+// Tare files no slot names any more.
+void SettingsKeeper::collect_tares() {
+  std::set<std::string> keep;
+  for (const auto* p : {&store_.status().set, &store_.status().previous})
+    if (!p->settings().empty() && p->settings().contains("tare.sha256")) keep.insert(tare_path(p->s("tare.sha256")));
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(c_.data_dir + "/params", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("tare-", 0) == 0 && !keep.count(e.path().string())) fs::remove(e.path(), ec);
+  }
+}
+
+ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string& source) {
+  std::unique_lock lk(mu_);
+  const std::string tmp = c_.data_dir + "/params/tare.new";
+  core::write_pfm(tmp, d);
+  const std::string bytes = slurp(tmp);
+  const std::string sha = service::hex(service::sha256(bytes));
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool synced = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!synced) throw ServiceError(Err::k_store_failed, "cannot fsync the tare");
+  fs::rename(tmp, tare_path(sha));
+  const int dfd = ::open((c_.data_dir + "/params").c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  // A trial set that just measured a valid tare has proven itself.
+  if (store_.status().state == service::SetState::kTrial) {
+    store_.confirm();
+    log_.append({"param_confirm", "box", "", store_.status().set.id, "confirmed by a good tare", false});
+  }
+  const ParamSet cur = store_.status().set;
+  ParamSet next = cur.with("tare.sha256", sha);
+  const std::string base = cur.id.substr(0, cur.id.find('+'));
+  next.id = (base + "+" + std::to_string(store_.status().generation + 1)).substr(0, service::kIdBytes);
+  store_.commit(next.to_container(next.id));
+  store_.confirm();
+  const ParamSet now = store_.status().set;
+  log_.append({"tare", source, cur.id, now.id, "tare " + sha.substr(0, 16) + "... stored (" + std::to_string(bytes.size()) +
+                                                   " bytes)", true});
+  collect_tares();
+  applied(now, lk);
+  return now;
+}
+
+std::optional<core::Disparity> SettingsKeeper::load_tare(std::string* why) const {
+  std::lock_guard lk(mu_);
+  const std::string sha = store_.status().set.s("tare.sha256");
+  if (sha.empty()) {
+    *why = "the parameter set holds no tare";
+    return std::nullopt;
+  }
+  const std::string path = tare_path(sha);
+  if (service::hex(service::sha256(slurp(path))) != sha) {
+    *why = "tare file " + path + " is missing or damaged";
+    return std::nullopt;
+  }
+  try {
+    return core::read_pfm(path);
+  } catch (const core::Error& e) {
+    *why = e.what();
+    return std::nullopt;
+  }
 }
 
 ParamSet SettingsKeeper::change(const std::string& key, const nlohmann::json& value, const std::string& source) {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "sw/core/image/plane.hpp"
 #include "sw/service/event_log.hpp"
 #include "sw/service/param_set.hpp"
 #include "sw/service/param_store.hpp"
@@ -65,6 +66,14 @@ class SettingsKeeper {
   Verified upload_verify();
   service::ParamSet upload_commit(const std::string& source);
 
+  // The tare: stored as a file named by its SHA-256 beside the slots (made
+  // durable before the set that names it is committed), the set confirmed at
+  // once (the tare was just measured). Zero setting: allowed while sealed.
+  service::ParamSet store_tare(const core::Disparity& d, const std::string& source);
+  // The stored tare of the set in force; nullopt (with `why`) when the set
+  // has none or its file is missing or damaged.
+  std::optional<core::Disparity> load_tare(std::string* why) const;
+
   [[nodiscard]] std::string active_bytes() const;
   [[nodiscard]] std::string log_lines(std::uint64_t from, std::size_t max_bytes) const;
   [[nodiscard]] std::uint64_t log_last_seq() const;
@@ -76,6 +85,8 @@ class SettingsKeeper {
   void refuse_if_sealed(const service::ParamSet& next, const std::string& source, const std::string& what);
   void write_seal(bool sealed);
   void applied(const service::ParamSet& p, std::unique_lock<std::mutex>& lk);
+  [[nodiscard]] std::string tare_path(const std::string& sha) const;
+  void collect_tares();
 
   KeeperConfig c_;
   mutable std::mutex mu_;

@@ -56,11 +56,20 @@ void Schema::check(const std::string& key, const json& v) const {
   const std::size_t n = array_len(f->type);
   if (n) {
     if (!v.is_array() || v.size() != n) bad(std::to_string(n) + " numbers");
-    for (const auto& x : v)
+    for (const auto& x : v) {
       if (!is_number(x) || !std::isfinite(x.get<double>())) bad("finite numbers");
+      if (f->has_range && (x.get<double>() < f->min || x.get<double>() > f->max))
+        throw ServiceError(Err::k_out_of_range, key + ": " + v.dump() + " has a value outside " + json(f->min).dump() +
+                                                    " .. " + json(f->max).dump());
+    }
     return;
   }
-  if (f->type == "bool") {
+  if (f->type == "sha256") {
+    const bool ok = v.is_string() && (v.get<std::string>().empty() ||
+                                      (v.get<std::string>().size() == 64 &&
+                                       v.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos));
+    if (!ok) bad("64 lower-case hex digits or \"\"");
+  } else if (f->type == "bool") {
     if (!v.is_boolean()) bad("true or false");
   } else if (f->type == "enum") {
     if (!v.is_string()) bad("one of the listed values");

@@ -2,6 +2,8 @@
 
 DECLARATION = {'title': 'stereoweigh parameter-set schema',
  'schema_version': 1,
+ 'types': 'int, f64 (numbers, with min/max), bool, enum (one of values), f64[N] (N numbers), sha256 (64 '
+          'lower-case hex digits, or empty)',
  'note': 'One declaration: the C++ table (generated at build time), host/src/stereoweigh/param_schema.py and '
          "docs/params.md (generated, checked by a test) come from here. 'metrological': a change alters what "
          'the box measures; it is refused while the box is sealed and counted by the audit counter.',
@@ -78,6 +80,14 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'metrological': True,
              'unit': 'm',
              'desc': 'farthest surface the box expects: sets the smallest disparity searched'},
+            {'key': 'mount.roi',
+             'type': 'f64[4]',
+             'default': [0, 0, 1, 1],
+             'min': 0,
+             'max': 1,
+             'metrological': True,
+             'desc': 'region of interest x0 y0 x1 y1, fractions of the rectified frame (0..1); outside it '
+                     'nothing is measured'},
             {'key': 'mount.border_px',
              'type': 'int',
              'default': 4,
@@ -86,6 +96,14 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'metrological': True,
              'unit': 'px',
              'desc': 'frame border treated as unmeasured (census window, border replication)'},
+            {'key': 'tare.sha256',
+             'type': 'sha256',
+             'default': '',
+             'metrological': True,
+             'desc': "the tare (empty-hopper disparity map) in force: SHA-256 of its file in the box's "
+                     'store, taken by Modbus command 2; empty: none stored. Taking a tare is zero setting, '
+                     "allowed while sealed; a set uploaded without one keeps the box's tare when "
+                     'calibration, mount and matcher are unchanged'},
             {'key': 'matcher.p1',
              'type': 'int',
              'default': 7,

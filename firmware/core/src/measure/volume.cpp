@@ -159,9 +159,10 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
         pts.push_back(static_cast<double>(z) * ray(x, y));
         pix.emplace_back(x, y);
       }
-    if (static_cast<double>(valid) < p.min_valid_fraction * 0.25 * W * H)
+    const double seen = p.view_fraction * 0.25 * W * H;
+    if (static_cast<double>(valid) < p.min_valid_fraction * seen)
       throw Error(ErrorCode::kNoTexture, std::string("too little of the ") + (has_tare ? "tare" : "load") +
-                                             " view has a disparity (" + std::to_string(100.0 * valid / (0.25 * W * H)) +
+                                             " view has a disparity (" + std::to_string(100.0 * valid / seen) +
                                              " %): textureless, dark or out of range");
     if (!fit_plane(pts, pix, p.plane, r.floor))
       throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
@@ -193,9 +194,9 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       r.height.at(x, y) = h;
       if ((x & 1) == 0 && (y & 1) == 0) hs.push_back(h);
     }
-  if (static_cast<double>(valid_all) < p.min_valid_fraction * W * H)
+  if (static_cast<double>(valid_all) < p.min_valid_fraction * p.view_fraction * W * H)
     throw Error(ErrorCode::kNoTexture, "too little of the load view has a disparity (" +
-                                           std::to_string(100.0 * static_cast<double>(valid_all) / (1.0 * W * H)) + " %)");
+                                           std::to_string(100.0 * static_cast<double>(valid_all) / (p.view_fraction * W * H)) + " %)");
 
   t0 = stamp(r, "heights", t0);
   // Thresholds. Otsu (as the weighing paper, but on heights above the

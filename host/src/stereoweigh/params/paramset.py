@@ -32,8 +32,13 @@ def check(key: str, value) -> None:
         n = int(m.group(1))
         if not isinstance(value, list) or len(value) != n or not all(num(v) for v in value):
             raise SetError(f"{key}: expected {n} numbers, got {json.dumps(value)}")
+        if "min" in f and not all(f["min"] <= v <= f["max"] for v in value):
+            raise SetError(f"{key}: {json.dumps(value)} has a value outside {f['min']} .. {f['max']}")
         return
-    if t == "bool":
+    if t == "sha256":
+        if not (isinstance(value, str) and (value == "" or re.fullmatch(r"[0-9a-f]{64}", value))):
+            raise SetError(f"{key}: expected 64 lower-case hex digits or \"\", got {json.dumps(value)}")
+    elif t == "bool":
         if not isinstance(value, bool):
             raise SetError(f"{key}: expected true or false, got {json.dumps(value)}")
     elif t == "enum":

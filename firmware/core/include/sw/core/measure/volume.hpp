@@ -23,6 +23,8 @@ namespace sw::core {
 
 struct MeasureParams {
   double min_valid_fraction = 0.6;   // refuse a volume when less of the region has a measured disparity
+  double view_fraction = 1.0;        // the part of the frame that is measured (region of interest): the
+                                     // reference view's validity is judged relative to it
   double noise_k = 5.0;              // region grows down to noise_k x the floor's height noise
   double min_threshold_m = 0.0015;   // ... but never below this
   int margin_px = 3;                 // the region is widened by this (the pile's thin edge)
