@@ -94,6 +94,44 @@ def diag_status(modbus, trigger, as_json):
     click.echo("fault counters: " + ", ".join(f"{k} {n}" for k, n in counts.items()))
 
 
+# -- calibration ------------------------------------------------------------
+
+@main.command("calibrate")
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=pathlib.Path))
+@click.option("--board", "spec", required=True, metavar="SPEC",
+              help="chessboard:COLSxROWS:SQUARE_M (inner corners) or charuco:COLSxROWS:SQUARE_M:MARKER_M:DICT")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=pathlib.Path), required=True, help="calib.yml")
+@click.option("--report", type=click.Path(file_okay=False, path_type=pathlib.Path), help="write an HTML report here")
+def calibrate_cmd(folder, spec, out, report):
+    """Calibrate the stereo pair from left*/right* image pairs in FOLDER."""
+    from .calib import report as rep
+    from .calib.boards import Board, BoardError
+    from .calib.pairs import find_pairs
+    from .calib.stereo import CalibrationError, calibrate, to_yaml
+
+    try:
+        board = Board.parse(spec)
+    except BoardError as e:
+        _fail(e, 2)
+    views, problems = find_pairs(folder)
+    for p in problems:
+        click.echo(f"skipped: {p}", err=True)
+    try:
+        r = calibrate(board, views)
+    except CalibrationError as e:
+        _fail(f"calibration failed: {e}", 8)
+    to_yaml(r, out)
+    for v in r.rejected:
+        click.echo(f"rejected {v.name}: {v.reason}")
+    for w in r.coverage["warnings"]:
+        click.echo(f"warning: {w}")
+    click.echo(f"{out}: {len(r.used)} of {len(r.views)} views, stereo RMS {r.rms_px:.3f} px (left "
+               f"{r.mono_rms[0]:.3f}, right {r.mono_rms[1]:.3f}), rectified vertical disparity mean "
+               f"{r.rect['mean_abs_dy_px']:.3f} px")
+    if report:
+        click.echo(f"report: {rep.write(r, report)}")
+
+
 # -- parameter sets ---------------------------------------------------------
 
 def _fail(e, code=None):

@@ -1,0 +1,1 @@
+"""Stereo calibration: boards, detection, calibration with outlier rejection, checks, report."""

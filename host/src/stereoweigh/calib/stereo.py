@@ -1,0 +1,255 @@
+"""Stereo calibration with checks: per-camera then stereo calibration,
+outlier views rejected with their reason, coverage and rectification checks.
+
+Steps (each reason a view can be rejected is named where it is decided):
+1. detect the board in both images (rejected: "board not found in the
+   left/right image", "blurred: ..."); ChArUco views keep the corner ids
+   both cameras saw;
+2. the corner order must agree between the two cameras (rejected: "corner
+   order differs between the cameras"), since a chessboard seen turned by
+   180 degrees in one camera is found with its corners reversed;
+3. per-camera calibrateCamera, then stereoCalibrate refining everything
+   (CALIB_USE_INTRINSIC_GUESS);
+4. the view with the largest per-view error is rejected while it exceeds
+   max(3 x the median, 1 px) ("per-view error ... px"), then 3 again.
+"""
+
+from __future__ import annotations
+
+import datetime
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .boards import Board, Detection
+
+MIN_VIEWS = 6
+BLUR_MIN = 0.2           # corner sharpness (see _sharpness) below this: blurred (sharp: 0.28-0.48, sigma-2 blur: 0.18)
+OUTLIER_FACTOR = 3.0
+OUTLIER_FLOOR_PX = 1.0
+CRIT = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 200, 1e-10)
+
+
+class CalibrationError(Exception):
+    pass
+
+
+@dataclass
+class View:
+    name: str
+    left: np.ndarray
+    right: np.ndarray
+    det_l: Detection | None = None
+    det_r: Detection | None = None
+    ids: np.ndarray | None = None
+    reason: str = ""        # why it was rejected ("" = used)
+    error_px: tuple = (0.0, 0.0)
+
+
+@dataclass
+class Result:
+    size: tuple
+    K1: np.ndarray
+    D1: np.ndarray
+    K2: np.ndarray
+    D2: np.ndarray
+    R: np.ndarray
+    T: np.ndarray
+    rms_px: float
+    views: list
+    board: Board
+    mono_rms: tuple = (0.0, 0.0)
+    rect: dict = field(default_factory=dict)
+    coverage: dict = field(default_factory=dict)
+    rvecs: list = field(default_factory=list)
+    tvecs: list = field(default_factory=list)
+
+    @property
+    def used(self):
+        return [v for v in self.views if not v.reason]
+
+    @property
+    def rejected(self):
+        return [v for v in self.views if v.reason]
+
+
+def _sharpness(gray: np.ndarray, det: Detection) -> float:
+    """Mean gradient magnitude at the corners relative to the local contrast:
+    about 0.5 for a sharp board, falling as blur spreads the edges."""
+    g = gray.astype(np.float32)
+    gx, gy = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3) / 8, cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3) / 8
+    mag = np.hypot(gx, gy)
+    h = max(2, int(det.spacing_px / 3))
+    vals = []
+    for x, y in det.corners:
+        xi, yi = int(round(x)), int(round(y))
+        win = g[max(0, yi - h):yi + h + 1, max(0, xi - h):xi + h + 1]
+        m = mag[max(0, yi - h):yi + h + 1, max(0, xi - h):xi + h + 1]
+        contrast = float(win.max() - win.min())
+        if contrast > 10:
+            vals.append(float(np.percentile(m, 95)) / contrast)
+    return float(np.median(vals)) if vals else 0.0
+
+
+def _order_agrees(board: Board, a: Detection, b: Detection, ids: np.ndarray) -> bool:
+    """The first-to-last corner direction and the row direction point the same way in both images
+    (a side-by-side rig sees the board with the same orientation, within far less than 90 degrees)."""
+    ia = {int(i): k for k, i in enumerate(a.ids)}
+    ib = {int(i): k for k, i in enumerate(b.ids)}
+    first, last = int(ids[0]), int(ids[-1])
+    va = a.corners[ia[last]] - a.corners[ia[first]]
+    vb = b.corners[ib[last]] - b.corners[ib[first]]
+    cos = float(va @ vb / (np.linalg.norm(va) * np.linalg.norm(vb) + 1e-9))
+    return cos > 0.5
+
+
+def _points(board: Board, views):
+    obj = board.object_points()
+    O, L, R = [], [], []
+    for v in views:
+        ia = {int(i): k for k, i in enumerate(v.det_l.ids)}
+        ib = {int(i): k for k, i in enumerate(v.det_r.ids)}
+        O.append(obj[v.ids].astype(np.float32))
+        L.append(np.array([v.det_l.corners[ia[int(i)]] for i in v.ids], np.float32).reshape(-1, 1, 2))
+        R.append(np.array([v.det_r.corners[ib[int(i)]] for i in v.ids], np.float32).reshape(-1, 1, 2))
+    return O, L, R
+
+
+def _view_errors(O, L, R, K1, D1, K2, D2, Rm, T, rvecs, tvecs):
+    errs = []
+    for o, l, r, rv, tv in zip(O, L, R, rvecs, tvecs):
+        pl, _ = cv2.projectPoints(o, rv, tv, K1, D1)
+        R2 = Rm @ cv2.Rodrigues(rv)[0]
+        pr, _ = cv2.projectPoints(o, cv2.Rodrigues(R2)[0], Rm @ tv.reshape(3) + T.reshape(3), K2, D2)
+        errs.append((float(np.sqrt(((pl - l) ** 2).sum(-1).mean())), float(np.sqrt(((pr - r) ** 2).sum(-1).mean()))))
+    return errs
+
+
+def _solve(board, views, size):
+    O, L, R = _points(board, views)
+    if board.kind == "chessboard":
+        # Release the object (Strobl & Hirzinger, "More accurate pinhole camera
+        # calibration with imperfect planar target", ICCV Workshops 2011): the
+        # board's own corner positions are estimated too, keeping the first and
+        # the last corner of the first row fixed (the scale). A board printed
+        # 1 mm off moved the principal point by 10 px without it.
+        fixed = board.cols - 1
+        e1, K1, D1, _, _, new_obj = cv2.calibrateCameraRO(O, L, size, fixed, None, None)[:6]
+        _, K2, D2, _, _ = cv2.calibrateCamera(O, R, size, None, None)  # a start for the non-planar points
+        O = [new_obj.reshape(-1, 3).astype(np.float32)] * len(O)
+        e2, K2, D2, _, _ = cv2.calibrateCamera(O, R, size, K2, D2, flags=cv2.CALIB_USE_INTRINSIC_GUESS)
+    else:
+        e1, K1, D1, _, _ = cv2.calibrateCamera(O, L, size, None, None)
+        e2, K2, D2, _, _ = cv2.calibrateCamera(O, R, size, None, None)
+    rms, K1, D1, K2, D2, Rm, T, _, _, rvecs, tvecs, _ = cv2.stereoCalibrateExtended(
+        O, L, R, K1, D1, K2, D2, size, None, None, flags=cv2.CALIB_USE_INTRINSIC_GUESS, criteria=CRIT)
+    errs = _view_errors(O, L, R, K1, D1, K2, D2, Rm, T, rvecs, tvecs)
+    return dict(rms=float(rms), K1=K1, D1=D1, K2=K2, D2=D2, R=Rm, T=T, mono=(float(e1), float(e2)),
+                errs=errs, rvecs=list(rvecs), tvecs=list(tvecs))
+
+
+def calibrate(board: Board, views: list[View]) -> Result:
+    if not views:
+        raise CalibrationError("no image pairs")
+    size = (views[0].left.shape[1], views[0].left.shape[0])
+    for v in views:
+        if v.left.shape != views[0].left.shape or v.right.shape != views[0].left.shape:
+            v.reason = f"image size {v.left.shape[1]}x{v.left.shape[0]} differs from the first pair's"
+            continue
+        v.det_l, v.det_r = board.detect(v.left), board.detect(v.right)
+        if v.det_l is None or v.det_r is None:
+            v.reason = "board not found in the " + ("left and right images" if v.det_l is None and v.det_r is None
+                                                    else "left image" if v.det_l is None else "right image")
+            continue
+        for side, img, det in (("left", v.left, v.det_l), ("right", v.right, v.det_r)):
+            sh = _sharpness(img, det)
+            if sh < BLUR_MIN:
+                v.reason = f"blurred: corner sharpness {sh:.2f} in the {side} image (sharp boards give ~0.4)"
+                break
+        if v.reason:
+            continue
+        common = np.intersect1d(v.det_l.ids, v.det_r.ids)
+        if len(common) < 8:
+            v.reason = f"only {len(common)} corners seen by both cameras"
+            continue
+        v.ids = common
+        if not _order_agrees(board, v.det_l, v.det_r, common):
+            v.reason = "corner order differs between the cameras (board found turned in one of them)"
+    while True:
+        used = [v for v in views if not v.reason]
+        if len(used) < MIN_VIEWS:
+            raise CalibrationError(f"only {len(used)} usable views, need {MIN_VIEWS}: " +
+                                   "; ".join(f"{v.name}: {v.reason}" for v in views if v.reason))
+        s = _solve(board, used, size)
+        per = [max(e) for e in s["errs"]]
+        limit = max(OUTLIER_FACTOR * float(np.median(per)), OUTLIER_FLOOR_PX)
+        worst = int(np.argmax(per))
+        if per[worst] <= limit:
+            break
+        used[worst].reason = f"per-view error {per[worst]:.2f} px > {limit:.2f} px (3 x the median or 1 px)"
+    for v, e in zip(used, s["errs"]):
+        v.error_px = e
+    res = Result(size, s["K1"], s["D1"].reshape(-1)[:5], s["K2"], s["D2"].reshape(-1)[:5], s["R"], s["T"].reshape(3),
+                 s["rms"], views, board, s["mono"], rvecs=s["rvecs"], tvecs=s["tvecs"])
+    res.rect = rectification_check(res)
+    res.coverage = coverage_check(res)
+    return res
+
+
+def rectification_check(r: Result) -> dict:
+    """Vertical disparity of the matched corners after rectification (0 for a perfect calibration)."""
+    R1, R2, P1, P2, Q, _, _ = cv2.stereoRectify(r.K1, r.D1, r.K2, r.D2, r.size, r.R, r.T, alpha=0)
+    dys = []
+    O, L, Rr = _points(r.board, r.used)
+    for l, rr in zip(L, Rr):
+        ul = cv2.undistortPoints(l, r.K1, r.D1, R=R1, P=P1).reshape(-1, 2)
+        ur = cv2.undistortPoints(rr, r.K2, r.D2, R=R2, P=P2).reshape(-1, 2)
+        dys.append(ul[:, 1] - ur[:, 1])
+    dy = np.concatenate(dys)
+    return {"mean_abs_dy_px": float(np.abs(dy).mean()), "max_abs_dy_px": float(np.abs(dy).max()),
+            "rms_dy_px": float(np.sqrt((dy ** 2).mean())), "R1": R1, "R2": R2, "P1": P1, "P2": P2}
+
+
+COVERAGE_GRID = (6, 4)
+
+
+def coverage_check(r: Result) -> dict:
+    """Corners over the field of view (a 6x4 grid of cells, per camera) and the spread of board tilts."""
+    gx, gy = COVERAGE_GRID
+    out = {}
+    for side in ("left", "right"):
+        hist = np.zeros((gy, gx), int)
+        for v in r.used:
+            c = (v.det_l if side == "left" else v.det_r).corners
+            ix = np.clip((c[:, 0] / r.size[0] * gx).astype(int), 0, gx - 1)
+            iy = np.clip((c[:, 1] / r.size[1] * gy).astype(int), 0, gy - 1)
+            np.add.at(hist, (iy, ix), 1)
+        out[side] = hist
+    tilts = [float(np.degrees(np.arccos(abs(cv2.Rodrigues(rv)[0][2, 2])))) for rv in r.rvecs]
+    empty = int((out["left"] == 0).sum())
+    out["tilts_deg"] = tilts
+    out["cells_empty_left"] = empty
+    out["warnings"] = []
+    if empty:
+        out["warnings"].append(f"{empty} of {gx * gy} cells of the left view hold no corner: "
+                               "show the board near the edges and corners too")
+    if tilts and max(tilts) - min(tilts) < 20:
+        out["warnings"].append(f"board tilts span only {max(tilts) - min(tilts):.0f} degrees: tilt it more "
+                               "(the focal length is poorly determined without)")
+    return out
+
+
+def to_yaml(r: Result, path) -> None:
+    """calib.yml as FORMATS.md defines it (T in metres when the square size is in metres)."""
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", int(r.size[0]))
+    fs.write("image_height", int(r.size[1]))
+    for k, m in (("K1", r.K1), ("D1", r.D1.reshape(1, 5)), ("K2", r.K2), ("D2", r.D2.reshape(1, 5)),
+                 ("R", r.R), ("T", r.T.reshape(3, 1))):
+        fs.write(k, np.asarray(m, np.float64))
+    fs.write("rms_px", float(r.rms_px))
+    fs.write("per_view_errors", np.array([v.error_px for v in r.used], np.float64).reshape(-1, 2))
+    fs.write("board", r.board.spec.replace(":", " ", 1))
+    fs.write("created", datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))
+    fs.release()

@@ -1,0 +1,43 @@
+"""Synthetic stereo rigs with known truth, for the calibration tests."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .board_render import BoardDeformation, Camera, Rig
+
+
+def _K(f, cx, cy, aspect=1.0):
+    return np.array([[f, 0, cx], [0, f * aspect, cy], [0, 0, 1.0]])
+
+
+def _R(deg_xyz):
+    return cv2.Rodrigues(np.radians(np.asarray(deg_xyz, float)))[0]
+
+
+SIZE = (1024, 768)
+
+# name: (rig, board spec, deformation)
+RIGS = {
+    # a lab rig: long lens, mild distortion, small toe-in
+    "lab": (Rig(Camera(_K(1100, 515, 380), np.array([-0.05, 0.02, 0, 0, 0]), SIZE),
+                Camera(_K(1105, 508, 386), np.array([-0.06, 0.03, 0, 0, 0]), SIZE),
+                _R([0.2, -0.5, 0.1]), np.array([-0.12, 0.001, 0.0005])),
+            "chessboard:9x6:0.03", None),
+    # a wide lens with strong barrel distortion (k1 = -0.3)
+    "wide-k1-0.3": (Rig(Camera(_K(600, 520, 378), np.array([-0.3, 0.1, 0.0005, -0.0003, -0.015]), SIZE),
+                        Camera(_K(605, 505, 390), np.array([-0.29, 0.09, -0.0004, 0.0002, -0.014]), SIZE),
+                        _R([-0.3, 0.4, -0.2]), np.array([-0.08, 0.0, 0.001])),
+                    "chessboard:9x6:0.03", None),
+    # a board printed with a 1 mm-class error (paper stretch), wider baseline
+    "board-error-1mm": (Rig(Camera(_K(900, 512, 384), np.array([-0.1, 0.04, 0, 0, 0]), SIZE),
+                            Camera(_K(895, 520, 380), np.array([-0.12, 0.05, 0, 0, 0]), SIZE),
+                            _R([0.5, -1.0, 0.3]), np.array([-0.15, 0.002, -0.001])),
+                        "chessboard:11x8:0.025", BoardDeformation(amp_m=0.001)),
+    # a ChArUco board (OpenCV's aruco module)
+    "charuco": (Rig(Camera(_K(950, 512, 384), np.array([-0.15, 0.05, 0, 0, 0]), SIZE),
+                    Camera(_K(955, 514, 380), np.array([-0.14, 0.05, 0, 0, 0]), SIZE),
+                    _R([0.1, 0.3, 0.0]), np.array([-0.1, 0.0, 0.0])),
+                "charuco:11x8:0.03:0.022:DICT_5X5_100", None),
+}

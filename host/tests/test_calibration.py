@@ -1,0 +1,120 @@
+"""Calibration: real pairs against the plain OpenCV run, synthetic rigs
+against their known truth, corrupted views rejected with their reason."""
+
+import json
+import pathlib
+
+import cv2
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from stereoweigh.calib.boards import Board
+from stereoweigh.calib.stereo import View, calibrate
+from stereoweigh.cli import main
+from stereoweigh.sim.board_render import render_rig_views
+from stereoweigh.sim.rigs import RIGS
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CHESS = ROOT / "tests" / "data" / "calib" / "chessboard_9x6"
+N_VIEWS = 15
+
+# Acceptance 2 of the host-tools issue.
+F_REL, PP_PX, B_REL, ROT_DEG = 0.002, 1.0, 0.002, 0.05
+
+
+def test_classic_pairs_beat_the_plain_opencv_run_and_the_report_is_written(tmp_path):
+    out, rep = tmp_path / "calib.yml", tmp_path / "report"
+    r = CliRunner().invoke(main, ["calibrate", str(CHESS), "--board", "chessboard:9x6:0.025", "--out", str(out),
+                                  "--report", str(rep)])
+    assert r.exit_code == 0, r.output
+    fs = cv2.FileStorage(str(out), cv2.FILE_STORAGE_READ)
+    rms = fs.getNode("rms_px").real()
+    per_view = fs.getNode("per_view_errors").mat()
+    assert fs.getNode("K1").mat().shape == (3, 3) and fs.getNode("D1").mat().shape == (1, 5)
+    assert fs.getNode("T").mat().shape == (3, 1)
+    reference = json.loads((CHESS / "meta.json").read_text())["reference_result"]["stereo_rms_px"]
+    assert rms < 0.40 and rms < reference, rms
+    assert per_view.shape == (14, 2)
+    print(f"chessboard_9x6: stereo RMS {rms:.3f} px (plain OpenCV {reference} px)")
+    # the report's pictures exist, have the size drawn and are not blank
+    sizes = {"errors.png": (350, 800), "coverage.png": (300, 800), "residuals.png": (450, 600),
+             "rectified.png": (480, 1280)}
+    for name, (h, w) in sizes.items():
+        img = cv2.imread(str(rep / name), cv2.IMREAD_GRAYSCALE)
+        assert img is not None, name
+        assert img.shape == (h, w), (name, img.shape)
+        assert img.std() > 10, f"{name} is blank"
+    assert all(n in (rep / "index.html").read_text() for n in sizes)
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    cache = {}
+
+    def get(name, n=N_VIEWS):
+        if name not in cache:
+            rig, spec, deform = RIGS[name]
+            board = Board.parse(spec)
+            cache[name] = (rig, board, render_rig_views(rig, board, n, seed=3, deform=deform))
+        return cache[name]
+    return get
+
+
+def errors(res, rig):
+    ang = float(np.degrees(np.linalg.norm(cv2.Rodrigues(res.R.T @ rig.R)[0])))
+    f = max(abs(res.K1[0, 0] / rig.left.K[0, 0] - 1), abs(res.K1[1, 1] / rig.left.K[1, 1] - 1),
+            abs(res.K2[0, 0] / rig.right.K[0, 0] - 1), abs(res.K2[1, 1] / rig.right.K[1, 1] - 1))
+    pp = max(abs(res.K1[0, 2] - rig.left.K[0, 2]), abs(res.K1[1, 2] - rig.left.K[1, 2]),
+             abs(res.K2[0, 2] - rig.right.K[0, 2]), abs(res.K2[1, 2] - rig.right.K[1, 2]))
+    b = abs(np.linalg.norm(res.T) / np.linalg.norm(rig.T) - 1)
+    return f, pp, b, ang
+
+
+@pytest.mark.parametrize("name", ["lab", "wide-k1-0.3", "board-error-1mm"])
+def test_calibration_recovers_the_truth_of_synthetic_rigs(rendered, name):
+    rig, board, views = rendered(name)
+    res = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+    assert not res.rejected, [(v.name, v.reason) for v in res.rejected]
+    f, pp, b, ang = errors(res, rig)
+    print(f"{name}: f {100 * f:.3f} %, principal point {pp:.2f} px, baseline {100 * b:.3f} %, rotation {ang:.4f} deg, "
+          f"RMS {res.rms_px:.3f} px")
+    assert f < F_REL and pp < PP_PX and b < B_REL and ang < ROT_DEG
+
+
+def test_charuco_boards_are_detected_and_calibrate(rendered):
+    """ChArUco (OpenCV's aruco module). Its interpolated corners are less precise than a chessboard's
+    (RMS 0.24 px here against 0.06 px): held to looser bounds, 0.5 % and 2 px."""
+    rig, board, views = rendered("charuco")
+    res = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+    f, pp, b, ang = errors(res, rig)
+    print(f"charuco: f {100 * f:.3f} %, pp {pp:.2f} px, baseline {100 * b:.3f} %, rotation {ang:.4f} deg")
+    assert f < 0.005 and pp < 2.0 and b < 0.005 and ang < 0.1
+
+
+def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rendered):
+    rig, board, views = rendered("lab")
+    clean = [View(str(i), l, r) for i, (l, r) in enumerate(views)]
+    l0, r0 = views[0]
+    l1, r1 = views[1]
+    l2, _ = views[2]
+    bad = [
+        View("turned", l0, np.ascontiguousarray(np.rot90(r0, 2))),       # wrong corner order in one camera
+        View("blurred", cv2.GaussianBlur(l1, (0, 0), 3.0), r1),           # a blurred frame
+        View("one-camera", l2, np.full_like(l2, 150)),                    # the board seen by the left camera only
+    ]
+    res = calibrate(board, clean + bad)
+    reasons = {v.name: v.reason for v in res.rejected}
+    assert set(reasons) == {"turned", "blurred", "one-camera"}, reasons
+    assert "corner order" in reasons["turned"]
+    assert "blurred" in reasons["blurred"]
+    assert "not found in the right image" in reasons["one-camera"]
+    f, pp, b, ang = errors(res, rig)
+    assert f < F_REL and pp < PP_PX and b < B_REL and ang < ROT_DEG
+    ref = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+    assert abs(res.K1[0, 0] - ref.K1[0, 0]) < 1e-6 * ref.K1[0, 0]  # the same views were used
+
+
+def test_bad_board_specs_get_one_clear_sentence(tmp_path):
+    r = CliRunner().invoke(main, ["calibrate", str(CHESS), "--board", "chess:9x6", "--out", str(tmp_path / "c.yml")])
+    assert r.exit_code == 2 and "expected chessboard:COLSxROWS:SQUARE_M" in r.output
