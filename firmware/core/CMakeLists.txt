@@ -6,6 +6,7 @@ add_library(sw_core STATIC
   src/image/pfm.cpp
   src/measure/materials.cpp
   src/measure/plane_fit.cpp
+  src/measure/survey.cpp
   src/measure/volume.cpp
   src/image/png_io.cpp
   src/simd/targets.cpp

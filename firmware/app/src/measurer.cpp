@@ -1,6 +1,7 @@
 #include "measurer.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include "sw/core/image/error.hpp"
@@ -59,6 +60,42 @@ void Measurer::set_tare_map(core::Disparity d) {
                                                           std::to_string(d.height()) + ", the rectified frame " +
                                                           std::to_string(rect_.width) + "x" + std::to_string(rect_.height));
   tare_ = std::move(d);
+}
+
+core::TareSurvey Measurer::set_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs) {
+  if (pairs.empty()) throw core::Error(core::ErrorCode::kInvalidArgument, "no tare pairs");
+  std::vector<core::Disparity> ds;
+  for (const auto& [l, r] : pairs) ds.push_back(disparity(*l, *r, nullptr, nullptr, nullptr));
+  core::Disparity med(ds[0].width(), ds[0].height());
+  std::vector<float> v;
+  for (int y = 0; y < med.height(); ++y)
+    for (int x = 0; x < med.width(); ++x) {
+      v.clear();
+      for (const auto& d : ds)
+        if (std::isfinite(d.at(x, y))) v.push_back(d.at(x, y));
+      // known in most of the captures, else unknown
+      if (2 * v.size() <= ds.size()) {
+        med.at(x, y) = INFINITY;
+        continue;
+      }
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      med.at(x, y) = v[v.size() / 2];
+    }
+  const core::TareSurvey s = core::survey_tare(rect_, med, meas_.plane, meas_.view_fraction);
+  if (s.coverage < meas_.min_valid_fraction)
+    throw core::Error(core::ErrorCode::kNoTexture, "tare refused: only " + std::to_string(100 * s.coverage) +
+                                                       " % of the region of interest has a disparity");
+  tare_ = std::move(med);
+  return s;
+}
+
+core::SphereFit Measurer::fit_reference_sphere(const Measurement& m) const {
+  const core::MeasureResult& v = m.volume;
+  core::Gray8 cap(v.region.width(), v.region.height());
+  for (int y = 0; y < cap.height(); ++y)
+    for (int x = 0; x < cap.width(); ++x)
+      cap.at(x, y) = v.region.at(x, y) && std::isfinite(v.height.at(x, y)) && v.height.at(x, y) > 0.55 * v.max_height_m;
+  return core::fit_sphere(core::points_of(rect_, m.load_match.disp, &cap));
 }
 
 void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {

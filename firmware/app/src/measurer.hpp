@@ -4,10 +4,13 @@
 // cycles, one measurement per raw frame pair.
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/geometry/rectification.hpp"
 #include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "sw/core/util/executor.hpp"
@@ -47,6 +50,12 @@ class Measurer {
   // A stored tare (its disparity map); throws core::Error(kSizeMismatch)
   // when it does not fit this calibration's rectified frame.
   void set_tare_map(core::Disparity d);
+  // Commissioning: the per-pixel median of several tare pairs (noise and a
+  // passing shadow average out), checked like set_tare, and the survey of it.
+  core::TareSurvey set_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs);
+  // Field check: a sphere fitted to the upper cap (above 55 % of the
+  // maximum height) of the material region of a measurement.
+  [[nodiscard]] core::SphereFit fit_reference_sphere(const Measurement& m) const;
   // Throws core::Error; nothing of the measurer's state changes then.
   [[nodiscard]] Measurement measure(const core::Gray8& raw_left, const core::Gray8& raw_right,
                                     const core::Material& material);

@@ -37,6 +37,8 @@
 #include "sw/version.hpp"
 #include "sw/service/error.hpp"
 #include <optional>
+#include <deque>
+#include <future>
 
 namespace sw::app {
 namespace {
@@ -298,6 +300,8 @@ class Appliance : public ApplianceHooks {
     return png;
   }
   std::string selftest(bool* ok) override;
+  TareReport take_tare(int count) override;
+  SphereReport check_sphere() override;
   void reboot() override {
     log_app_->info("restart requested over the service port");
     exit_code_ = kExitReboot;
@@ -513,11 +517,14 @@ class Appliance : public ApplianceHooks {
       const double period_s = set_.f64("schedule.period_s");
       const bool on_gate = set_.b("schedule.on_gate_closed");
       bool do_tare = false, do_measure = false;
+      std::deque<std::function<void()>> jobs;
       {
         std::unique_lock lk(mu_);
         const auto wake = period_s > 0 ? std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(200))
                                        : std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
-        cv_.wait_until(lk, wake, [this] { return trigger_ || tare_ || clear_ || g_stop || pending_.has_value(); });
+        cv_.wait_until(lk, wake,
+                       [this] { return trigger_ || tare_ || clear_ || g_stop || pending_.has_value() || !jobs_.empty(); });
+        jobs.swap(jobs_);
         if (clear_) {
           clear_ = false;
           pub_.count_camera_timeout = pub_.count_sync_skew = pub_.count_dark_frame = pub_.count_frozen_frame =
@@ -538,10 +545,11 @@ class Appliance : public ApplianceHooks {
         tare_ = trigger_ = false;
         if (due && !gate_edge) next += std::chrono::microseconds(static_cast<std::int64_t>(period_s * 1e6));
         if (due && next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now();
-        measuring_ = do_tare || do_measure;
+        measuring_ = do_tare || do_measure || !jobs.empty();
       }
       publish_status();
       if (g_stop) break;
+      for (auto& job : jobs) job();  // service-port work that captures (tare survey, sphere check)
       if (do_tare) cycle(true);
       if (do_measure) cycle(false);
       if (good_cycle_) {
@@ -563,6 +571,7 @@ class Appliance : public ApplianceHooks {
   ServiceServer service_;
   service::ParamSet set_;                     // the set in force (loop thread)
   std::optional<service::ParamSet> pending_;  // under mu_
+  std::deque<std::function<void()>> jobs_;    // under mu_: run by the loop between cycles
   std::unique_ptr<hal::Clock> clock_;
   std::unique_ptr<hal::CameraPair> camera_;
   std::unique_ptr<hal::Lines> lines_;
@@ -584,6 +593,67 @@ class Appliance : public ApplianceHooks {
   std::uint32_t pic_seq_ = 0;
   std::map<int, std::string> png_cache_;
 };
+
+// Runs f on the loop thread (which owns the camera and the measurer) and
+// waits for it; its exception comes back here.
+template <typename F>
+auto on_loop(std::mutex& mu, std::condition_variable& cv, std::deque<std::function<void()>>& jobs, F f, int timeout_s) {
+  using R = decltype(f());
+  auto task = std::make_shared<std::packaged_task<R()>>(std::move(f));
+  auto fut = task->get_future();
+  {
+    std::lock_guard lk(mu);
+    jobs.emplace_back([task] { (*task)(); });
+  }
+  cv.notify_all();
+  if (fut.wait_for(std::chrono::seconds(timeout_s)) != std::future_status::ready)
+    throw service::ServiceError(service::Err::k_busy, "the box did not get to it within " + std::to_string(timeout_s) + " s");
+  return fut.get();
+}
+
+ApplianceHooks::TareReport Appliance::take_tare(int count) {
+  return on_loop(mu_, cv_, jobs_, [this, count] {
+    std::vector<hal::FramePair> pairs;
+    for (int i = 0; i < count; ++i) {
+      CaptureOutcome o = capture_->capture();
+      if (o.fault != CaptureFault::kNone)
+        throw service::ServiceError(service::Err::k_busy, "capture " + std::to_string(i + 1) + " of " + std::to_string(count) +
+                                                              " failed (fault " + std::to_string(static_cast<int>(o.fault)) +
+                                                              "): see diag status");
+      pairs.push_back(std::move(o.pair));
+    }
+    std::vector<std::pair<const core::Gray8*, const core::Gray8*>> views;
+    for (const auto& p : pairs) views.emplace_back(&p.left.image, &p.right.image);
+    core::TareSurvey s;
+    try {
+      s = measurer_->set_tare_median(views);
+    } catch (const core::Error& e) {
+      throw service::ServiceError(service::Err::k_out_of_range, e.what());
+    }
+    const service::ParamSet set = keeper_.store_tare(measurer_->tare(), "service");
+    log_measure_->info("tare from {} captures: camera {:.4f} m above the reference, tilt {:.2f} deg, coverage {:.1f} %",
+                       count, s.camera_height_m, s.tilt_deg, 100 * s.coverage);
+    return TareReport{set.id, s.camera_height_m, s.tilt_deg, s.coverage, count};
+  }, 10 + 10 * count);
+}
+
+ApplianceHooks::SphereReport Appliance::check_sphere() {
+  return on_loop(mu_, cv_, jobs_, [this] {
+    const std::uint32_t before = pub_.seq;
+    cycle(false);
+    if (pub_.seq == before)
+      throw service::ServiceError(service::Err::k_busy, "the measurement failed (fault " + std::to_string(pub_.fault_code) +
+                                                            "): see diag status");
+    std::lock_guard pk(pic_mu_);
+    core::SphereFit f;
+    try {
+      f = measurer_->fit_reference_sphere(pic_->m);
+    } catch (const core::Error& e) {
+      throw service::ServiceError(service::Err::k_not_found, std::string("no sphere in view: ") + e.what());
+    }
+    return SphereReport{2 * f.radius_m, f.rms_m, f.points, pub_.seq};
+  }, 60);
+}
 
 std::string Appliance::selftest(bool* ok) {
   // Exercises the hardware path once without measuring: LED and trigger

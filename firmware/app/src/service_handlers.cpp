@@ -105,6 +105,20 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
     const std::string report = box.selftest(&ok);
     return Fields{{"ok", U{ok}}, {"report", report}};
   });
+  srv.on("take_tare", [&box](const Fields& r) {
+    const U n = service::u(r, "count");
+    if (n < 1 || n > 16) throw ServiceError(Err::k_out_of_range, "count must be 1..16 captures");
+    const auto t = box.take_tare(static_cast<int>(n));
+    return Fields{{"set_id", t.set_id}, {"camera_height_m", t.camera_height_m}, {"tilt_deg", t.tilt_deg},
+                  {"coverage", t.coverage}, {"captures", U(t.captures)}};
+  });
+  srv.on("check_sphere", [&box](const Fields& r) {
+    const double nominal = service::d(r, "diameter_m");
+    if (!(nominal > 0.005 && nominal < 10)) throw ServiceError(Err::k_out_of_range, "diameter_m must be 0.005..10 m");
+    const auto c = box.check_sphere();
+    return Fields{{"measured_m", c.diameter_m}, {"error_pct", 100.0 * (c.diameter_m / nominal - 1.0)},
+                  {"points", U(c.points)}, {"rms_mm", 1000.0 * c.rms_m}, {"seq", U{c.seq}}};
+  });
   srv.on("seal", [&k](const Fields&) { return Fields{{"sealed", U{k.seal(kSource)}}}; });
   srv.on("unseal", [&k](const Fields& r) { return Fields{{"sealed", U{k.unseal(service::s(r, "key"), kSource)}}}; });
 }

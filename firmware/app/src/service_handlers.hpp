@@ -26,6 +26,19 @@ class ApplianceHooks {
   // `seq` receives the measurement it belongs to.
   virtual std::string image_png(int kind, std::uint32_t* seq) = 0;
   virtual std::string selftest(bool* ok) = 0;
+  struct TareReport {
+    std::string set_id;
+    double camera_height_m = 0, tilt_deg = 0, coverage = 0;
+    int captures = 0;
+  };
+  // Each throws service::ServiceError (busy, a capture fault, a refused tare).
+  virtual TareReport take_tare(int count) = 0;
+  struct SphereReport {
+    double diameter_m = 0, rms_m = 0;
+    int points = 0;
+    std::uint32_t seq = 0;
+  };
+  virtual SphereReport check_sphere() = 0;
   virtual void reboot() = 0;
 };
 

@@ -42,9 +42,10 @@ def sim_scene(kind, seed, out, name, camera_height, baseline, size_m, height_m, 
     from .sim.scene import Rig, SceneSpec, generate
 
     if name:
-        spec = catalog.scenes().get(name)
+        known = {**catalog.scenes(), **catalog.check_scenes()}
+        spec = known.get(name)
         if spec is None:
-            raise click.BadParameter(f"unknown scene {name!r}; known: {', '.join(catalog.scenes())}")
+            raise click.BadParameter(f"unknown scene {name!r}; known: {', '.join(known)}")
     else:
         f = (width / 2) / math.tan(math.radians(hfov / 2))
         rig = catalog.fractional_height(Rig(height_m=camera_height, baseline_m=baseline, f_px=f, width=width,
@@ -67,14 +68,20 @@ def _box(modbus: str):
 
 
 @diag.command("status")
-@click.option("--modbus", "modbus", required=True, metavar="HOST[:PORT]", help="Modbus TCP address of the box")
+@click.option("--modbus", "modbus", metavar="HOST[:PORT]", help="Modbus TCP address of the box")
+@click.option("--port", metavar="DEV", help="or the service port")
 @click.option("--trigger", is_flag=True, help="command a measurement first and wait for it")
 @click.option("--json", "as_json", is_flag=True)
-def diag_status(modbus, trigger, as_json):
-    """Identity, last result, status and fault counters, read over Modbus."""
+def diag_status(modbus, port, trigger, as_json):
+    """Identity, last result, status and fault counters, over Modbus TCP or the service port."""
     from . import modbus_map as mm
     from .ops import diag as ops
     from .transport.modbus import BoxError
+
+    if port:
+        return _status_over_service(port, trigger, as_json)
+    if not modbus:
+        _fail("give --modbus HOST[:PORT] or --port DEV", 2)
 
     try:
         with _box(modbus) as box:
@@ -130,6 +137,34 @@ def calibrate_cmd(folder, spec, out, report):
                f"{r.rect['mean_abs_dy_px']:.3f} px")
     if report:
         click.echo(f"report: {rep.write(r, report)}")
+
+
+@main.command("mount")
+@click.option("--hopper", required=True, metavar="WxL", help="hopper (or bay) opening, metres, e.g. 1.2x0.8")
+@click.option("--fill", "fill_m", type=float, required=True, help="typical mean material height, metres")
+@click.option("--material", type=click.Choice(["coarse", "medium", "fine"]), default="medium", show_default=True)
+@click.option("--accuracy", type=float, default=0.5, show_default=True, help="wanted volume accuracy, per cent")
+@click.option("--all", "show_all", is_flag=True, help="every mount that meets it, not only the three lowest")
+def mount_cmd(hopper, fill_m, material, accuracy, show_all):
+    """Recommend camera height, baseline and lens, with the expected volume error."""
+    from .ops import mount as ops
+
+    try:
+        w, l = (float(x) for x in hopper.lower().split("x"))
+    except ValueError:
+        _fail(f"--hopper {hopper!r}: expected WIDTHxLENGTH in metres, e.g. 1.2x0.8", 2)
+    found = ops.recommend(w, l, fill_m, accuracy)
+    if not found:
+        _fail(f"no mount of the {len(ops.LENSES_MM)} lenses and baselines tried reaches {accuracy} %: "
+              "accept a larger error or split the hopper between two boxes", 1)
+    click.echo(f"hopper {w} x {l} m, fill {fill_m} m ({material}), wanted {accuracy} %; sensor IMX296 "
+               f"{ops.SENSOR_W}x{ops.SENSOR_H}, {ops.PIXEL_M * 1e6:.2f} um")
+    for m in found if show_all else found[:3]:
+        click.echo(f"  height {m.height_m:.2f} m, baseline {m.baseline_m:.2f} m, lens {m.lens_mm:g} mm "
+                   f"(f {m.f_px:.0f} px): expected volume error {m.volume_error_pct:.2f} %, depth noise "
+                   f"{m.depth_resolution_mm:.2f} mm per pixel")
+    density = {"coarse": 1500, "medium": 1575, "fine": 1575}[material]
+    click.echo(f"mass error follows the volume error (density {density} kg/m3 from the parameter set)")
 
 
 # -- parameter sets ---------------------------------------------------------
@@ -372,6 +407,137 @@ def box_rollback(port, baud):
     with _client(port, baud) as c:
         r = c.call("rollback", timeout_s=3.0)
     click.echo(f"set {r['set_id']!r} in force")
+
+
+@_service_errors
+def _status_over_service(port, trigger, as_json):
+    from . import modbus_map as mm
+    from .ops import box as bops
+    from .ops import flash as fops
+
+    with _client(port, 115200) as c:
+        if trigger:
+            seq = c.call("last_result")["seq"]
+            c.call("trigger")
+            bops.wait_for_measurement(c, seq)
+        ident, res = fops.identify(c), c.call("last_result")
+    names = [n for n, b in mm.STATUS_BITS.items() if res["status"] & (1 << b)]
+    if as_json:
+        click.echo(json.dumps({**ident, **res, "status_names": names, "fault": mm.FAULTS.get(res["fault_code"])}))
+        return
+    click.echo(f"firmware {ident['fw_version']}, parameter set {ident['set_id']!r} ({ident['set_state']}), "
+               f"audit counter {ident['audit_counter']}, {'sealed' if ident['sealed'] else 'unsealed'}")
+    click.echo(f"measurement {res['seq']}: volume {res['volume_m3']:.6f} m3, mass {res['mass_kg']:.3f} kg, "
+               f"level {res['level_m']:.4f} m, quality {res['quality']:.3f}")
+    click.echo(f"status: {', '.join(names) or '-'}; fault: {mm.FAULTS.get(res['fault_code'])}")
+
+
+@main.command("tare")
+@port_option
+@baud_option
+@click.option("--count", type=int, default=5, show_default=True, help="captures averaged (per-pixel median)")
+@_service_errors
+def tare_cmd(port, baud, count):
+    """Commission the empty hopper: capture, average, store the tare in the parameter set."""
+    from .ops import box as ops
+
+    with _client(port, baud) as c:
+        r = ops.tare(c, count)
+    click.echo(f"tare from {r['captures']} captures stored in set {r['set_id']!r}")
+    click.echo(f"box {r['camera_height_m']:.4f} m above the reference surface, tilt {r['tilt_deg']:.2f} deg, "
+               f"region of interest {100 * r['coverage']:.1f} % covered")
+
+
+@main.command("check")
+@port_option
+@baud_option
+@click.option("--sphere", "diameter", type=float, required=True, metavar="D_M",
+              help="diameter of the reference ball on the floor, metres (e.g. 0.085)")
+@click.option("--tolerance", type=float, default=0.5, show_default=True, help="per cent")
+@_service_errors
+def check_cmd(port, baud, diameter, tolerance):
+    """Field verification: measure a reference sphere and report the scale error (exit 1 beyond tolerance)."""
+    from .ops import box as ops
+
+    with _client(port, baud) as c:
+        r = ops.check(c, diameter)
+    click.echo(f"sphere: measured {1000 * r['measured_m']:.2f} mm, nominal {1000 * diameter:.2f} mm, error "
+               f"{r['error_pct']:+.2f} % ({r['points']} points, fit RMS {r['rms_mm']:.2f} mm, measurement {r['seq']})")
+    if abs(r["error_pct"]) > tolerance:
+        click.echo(f"outside {tolerance} %: the calibration has drifted (a knock, heat?): recalibrate", err=True)
+        raise SystemExit(1)
+    click.echo(f"within {tolerance} %")
+
+
+@diag.command("snapshot")
+@port_option
+@baud_option
+@click.option("--out", type=click.Path(file_okay=False, path_type=pathlib.Path), required=True)
+@click.option("--trigger", is_flag=True, help="measure first")
+@_service_errors
+def diag_snapshot(port, baud, out, trigger):
+    """Raw pair, rectified pair with epipolar lines, disparity and height map in colour, as PNG."""
+    from .ops import box as ops
+
+    with _client(port, baud) as c:
+        files = ops.snapshot(c, out, trigger)
+    for name, path in files.items():
+        click.echo(f"{name}: {path}")
+
+
+@diag.command("selftest")
+@port_option
+@baud_option
+@_service_errors
+def diag_selftest(port, baud):
+    """LED, trigger, camera sync skew, exposure (exit 1 on a failure)."""
+    from .ops import box as ops
+
+    with _client(port, baud) as c:
+        ok, rep = ops.selftest(c)
+    click.echo(f"capture (LED, trigger, both cameras): {rep['capture']}")
+    if rep.get("skew_us", -1) >= 0:
+        click.echo(f"sync skew {rep['skew_us']:.1f} us (limit {rep['skew_limit_us']:.0f} us)")
+    if "mean_level" in rep:
+        click.echo(f"exposure: mean level {rep['mean_level']:.0f} of 255")
+    click.echo(f"camera {rep['camera']}, lines {rep['lines']}")
+    click.echo("self-test passed" if ok else "self-test FAILED")
+    raise SystemExit(0 if ok else 1)
+
+
+@diag.command("watch")
+@click.option("--modbus", "modbus", required=True, metavar="HOST[:PORT]")
+@click.option("--interval", type=float, default=1.0, show_default=True)
+@click.option("--count", type=int, default=0, help="stop after this many updates (0: until Ctrl-C)")
+def diag_watch(modbus, interval, count):
+    """Live values in a terminal table."""
+    import time as _time
+
+    from rich.live import Live
+    from rich.table import Table
+
+    from .transport.modbus import BoxError
+
+    def table(v):
+        t = Table(title=f"stereoweigh at {modbus}")
+        t.add_column("value")
+        t.add_column("now", justify="right")
+        for k in ("seq", "volume_m3", "mass_kg", "level_m", "quality", "status", "fault_code", "param_set_id",
+                  "audit_counter", "measurements_total"):
+            t.add_row(k, f"{v[k]:.6g}" if isinstance(v[k], float) else str(v[k]))
+        return t
+    try:
+        with _box(modbus) as box, Live(auto_refresh=False) as live:
+            n = 0
+            while count == 0 or n < count:
+                live.update(table(box.read().values), refresh=True)
+                n += 1
+                if count == 0 or n < count:
+                    _time.sleep(interval)
+    except BoxError as e:
+        _fail(e)
+    except KeyboardInterrupt:
+        pass
 
 
 @diag.command("log")

@@ -158,6 +158,28 @@ DECLARATION = {'title': 'stereoweigh service protocol',
                'response': [{'name': 'seq', 't': 'u32'},
                             {'name': 'total', 't': 'u32'},
                             {'name': 'data', 't': 'bytes'}]},
+              {'type': 36,
+               'name': 'take_tare',
+               'desc': 'capture count pairs of the empty hopper, take their per-pixel median as the tare and '
+                       'store it in the parameter set (zero setting: allowed while sealed); reports the '
+                       "box's height and tilt above the reference surface and the coverage of the region of "
+                       'interest',
+               'request': [{'name': 'count', 't': 'u8'}],
+               'response': [{'name': 'set_id', 't': 'str'},
+                            {'name': 'camera_height_m', 't': 'f64'},
+                            {'name': 'tilt_deg', 't': 'f64'},
+                            {'name': 'coverage', 't': 'f64'},
+                            {'name': 'captures', 't': 'u8'}]},
+              {'type': 37,
+               'name': 'check_sphere',
+               'desc': 'measure now and fit a sphere to the upper cap of the material region (a reference '
+                       'ball on the floor): its diameter and the error against the nominal one',
+               'request': [{'name': 'diameter_m', 't': 'f64'}],
+               'response': [{'name': 'measured_m', 't': 'f64'},
+                            {'name': 'error_pct', 't': 'f64'},
+                            {'name': 'points', 't': 'u32'},
+                            {'name': 'rms_mm', 't': 'f64'},
+                            {'name': 'seq', 't': 'u32'}]},
               {'type': 48,
                'name': 'log_read',
                'desc': 'event-log lines from a sequence number, exactly as stored, so that the host checks '

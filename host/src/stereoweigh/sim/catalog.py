@@ -81,6 +81,12 @@ def scenes() -> dict[str, SceneSpec]:
     return out
 
 
+def check_scenes() -> dict[str, SceneSpec]:
+    """Scenes for the field check (`stereoweigh check`), apart from the volume catalogue."""
+    return {"sphere-0.2m": SceneSpec("sphere", 21, fractional_height(_rig(0.9, 0.12, 0, f=1125 * W / 1200)),
+                                     size_m=0.2, height_m=0.2, stone_mm=6)}
+
+
 def scene_dir(root: pathlib.Path, name: str, spec: SceneSpec, ss: int) -> pathlib.Path:
     key = hashlib.sha256(json.dumps({"spec": asdict(spec), "ss": ss, "v": 1}, sort_keys=True, default=str).encode()).hexdigest()[:10]
     return pathlib.Path(root) / f"{name}-{key}"
@@ -88,7 +94,7 @@ def scene_dir(root: pathlib.Path, name: str, spec: SceneSpec, ss: int) -> pathli
 
 def ensure(root: pathlib.Path, name: str, ss: int = 2) -> pathlib.Path:
     """The scene's folder, rendered once and cached under `root` (a build directory)."""
-    spec = scenes()[name]
+    spec = {**scenes(), **check_scenes()}[name]
     d = scene_dir(root, name, spec, ss)
     if not (d / "truth.json").exists():
         generate(spec, d, ss=ss)

@@ -46,7 +46,7 @@ class Rig:
 
 @dataclass
 class SceneSpec:
-    kind: str = "pile"             # pile | hopper | ridge
+    kind: str = "pile"             # pile | hopper | ridge | sphere (a reference ball, size_m its diameter)
     seed: int = 1
     rig: Rig = field(default_factory=Rig)
     size_m: float = 0.3            # pile diameter / ridge length / hopper width at the top
@@ -147,14 +147,22 @@ def build_surfaces(spec: SceneSpec):
         along = np.clip(1 - (np.maximum(np.abs(X) - L / 2 + R, 0) / R) ** 2, 0, None)
         across = np.clip(1 - (Y / R) ** 2, 0, None)
         mat = spec.height_m * (across * along) ** 1.2 * (1 + uneven)
+    elif spec.kind == "sphere":
+        # a ball resting on the floor, as a height field: its upper half, on a
+        # vertical skirt below the equator (seen from above the skirt is
+        # nearly edge-on; the check fits only the upper cap)
+        R = s / 2
+        mat = np.where(r < R, R + np.sqrt(np.clip(R * R - r * r, 0, None)), 0).astype(np.float32)
     else:  # hopper: an uneven heap inside the hopper
         R = 0.42 * s
         heap = np.clip(1 - (np.sqrt((X - 0.05 * s) ** 2 + (Y + 0.03 * s) ** 2) / R) ** 2, 0, None)
         mat = tare + spec.height_m * heap * (1 + uneven)
         mat = np.where(mat > tare, mat, 0)
         mat = np.maximum(mat - tare, 0)
-    stone_h = 0.25 * spec.stone_mm / 1000
-    mat = np.where(mat > 0, mat + stone_h * relief * np.clip(mat / (2 * stone_h), 0, 1), 0).astype(np.float32)
+    stone_h = 0.25 * spec.stone_mm / 1000 if spec.kind != "sphere" else 0.0  # a smooth ball
+    if stone_h > 0:
+        mat = np.where(mat > 0, mat + stone_h * relief * np.clip(mat / (2 * stone_h), 0, 1), 0)
+    mat = mat.astype(np.float32)
     load = tare + mat
     return Grid(x0, y0, cell, tare), Grid(x0, y0, cell, load), Grid(x0, y0, cell, floor_alb), \
         Grid(x0, y0, cell, stone_alb), Grid(x0, y0, cell, (mat > 1e-4).astype(np.float32))
