@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "sw/core/image/error.hpp"
 #include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
 
 namespace sw::core {
@@ -76,3 +79,26 @@ TEST(Measure, FillInvalidInterpolatesAHoleInALinearRamp) {
 
 }  // namespace
 }  // namespace sw::core
+
+TEST(SphereFit, RecoversAKnownSphereFromACapWithNoise) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  std::uniform_real_distribution<double> u(0, 1);
+  const Eigen::Vector3d c(0.05, -0.02, 0.8);
+  const double r = 0.1;
+  std::vector<Eigen::Vector3d> cap, exact;
+  for (int i = 0; i < 5000; ++i) {
+    // the cap facing the camera (z < centre): polar angle up to 60 degrees
+    const double th = std::acos(1 - u(rng) * 0.5), ph = 2 * M_PI * u(rng);
+    const Eigen::Vector3d d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th));
+    exact.push_back(c + r * d);
+    cap.push_back(c + (r + noise(rng)) * d);
+  }
+  const auto e = sw::core::fit_sphere(exact);
+  EXPECT_NEAR(e.radius_m, r, 1e-9);
+  EXPECT_NEAR((e.centre - c).norm(), 0, 1e-9);
+  const auto f = sw::core::fit_sphere(cap);
+  EXPECT_NEAR(f.radius_m, r, 2e-4);  // 0.2 % from a 60-degree cap with 0.5 mm noise
+  EXPECT_NEAR(f.rms_m, 0.0005, 0.0001);
+  EXPECT_THROW((void)sw::core::fit_sphere({c, c, c}), sw::core::Error);
+}

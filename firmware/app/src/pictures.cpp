@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,21 +14,31 @@
 namespace sw::app {
 namespace {
 
-// Finite values scaled to 1..255 over their own range; unknown is 0.
-core::Gray8 scaled(const core::Plane<float>& f) {
-  float lo = INFINITY, hi = -INFINITY;
+// Finite values scaled to 1..255 between their 0.5th and 99.5th
+// percentiles (a few wild values would otherwise flatten the picture);
+// unknown is 0. `floor_at_zero`: heights start at the reference surface.
+core::Gray8 scaled(const core::Plane<float>& f, bool floor_at_zero) {
+  std::vector<float> v;
   for (int y = 0; y < f.height(); ++y)
     for (int x = 0; x < f.width(); ++x)
-      if (std::isfinite(f.at(x, y))) {
-        lo = std::min(lo, f.at(x, y));
-        hi = std::max(hi, f.at(x, y));
-      }
+      if (std::isfinite(f.at(x, y))) v.push_back(f.at(x, y));
+  float lo = 0, hi = 1;
+  if (!v.empty()) {
+    auto at = [&](double q) {
+      auto it = v.begin() + static_cast<long>(q * static_cast<double>(v.size() - 1));
+      std::nth_element(v.begin(), it, v.end());
+      return *it;
+    };
+    lo = at(0.005);
+    hi = at(0.995);
+  }
+  if (floor_at_zero) lo = std::max(lo, 0.0f);
   core::Gray8 g(f.width(), f.height());
   const float span = hi > lo ? hi - lo : 1.0f;
   for (int y = 0; y < f.height(); ++y)
     for (int x = 0; x < f.width(); ++x) {
-      const float v = f.at(x, y);
-      g.at(x, y) = std::isfinite(v) ? static_cast<std::uint8_t>(1 + std::lround(254.0f * (v - lo) / span)) : 0;
+      const float t = std::clamp((f.at(x, y) - lo) / span, 0.0f, 1.0f);
+      g.at(x, y) = std::isfinite(f.at(x, y)) ? static_cast<std::uint8_t>(1 + std::lround(254.0f * t)) : 0;
     }
   return g;
 }
@@ -41,8 +53,8 @@ std::string encode_picture(const Pictures& p, int kind, const std::string& tmp_d
     case 1: g = &p.raw_right; break;
     case 2: g = &p.m.rect_left; break;
     case 3: g = &p.m.rect_right; break;
-    case 4: made = scaled(p.m.load_match.disp); break;
-    case 5: made = scaled(p.m.volume.height); break;
+    case 4: made = scaled(p.m.load_match.disp, false); break;
+    case 5: made = scaled(p.m.volume.height, true); break;
     default: return {};
   }
   const auto path = std::filesystem::path(tmp_dir) / ("picture-" + std::to_string(::getpid()) + ".png");

@@ -74,7 +74,6 @@ def _residuals(r: Result, path):
         q = ax.quiver(l[:, 0, 0], l[:, 0, 1], d[:, 0], -d[:, 1], angles="xy", scale_units="xy",
                       scale=1 / 100, width=0.002, color="tab:blue")
         scale = max(scale, float(np.abs(d).max()))
-    ax.quiverkey(q, 0.75, -0.12, 0.5, "0.5 px", labelpos="E")
     ax.set_xlim(0, r.size[0])
     ax.set_ylim(r.size[1], 0)
     ax.set_aspect("equal")
