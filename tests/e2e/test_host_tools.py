@@ -97,9 +97,66 @@ def test_a_missing_or_silent_port_gets_one_sentence_and_its_exit_code(link, tmp_
     lk = link()  # nobody on the other end
     r = cli("box", "identify", "--port", lk.host_path, timeout=120)
     assert r.returncode == 3 and "no answer" in r.stderr and "Traceback" not in r.stderr
+    # a wrong device: something that answers, but not in the protocol (a modem, a Modbus RTU port)
+    import os
+    import threading
+    fd = os.open(lk.box_path, os.O_RDWR | os.O_NOCTTY)
+    stop = threading.Event()
+
+    def modem():
+        while not stop.is_set():
+            try:
+                if os.read(fd, 256):
+                    os.write(fd, b"\r\nERROR\r\n")
+            except OSError:
+                break
+    t = threading.Thread(target=modem, daemon=True)
+    t.start()
+    r = cli("box", "identify", "--port", lk.host_path, timeout=120)
+    stop.set()
+    os.write(lk.box_m, b"x")  # wake the reader
+    os.close(fd)
+    assert r.returncode == 9 and "not in the stereoweigh service protocol" in r.stderr, r.stderr
     bad = tmp_path / "future.swps"
     from stereoweigh.params import container
     from stereoweigh.params.paramset import ParamSet
     bad.write_bytes(container.encode("future", 99, ParamSet().payload()))
     r = cli("flash", bad, "--port", lk.host_path)
     assert r.returncode == 7 and "update the host tools" in r.stderr
+
+
+def test_live_calibration_collects_views_from_the_box(link, daemon, tmp_path):  # noqa: F811
+    """The replay camera shows a recorded sequence of board views (a technician moving the board)."""
+    import numpy as np
+    from stereoweigh.calib.boards import Board
+    from stereoweigh.sim.board_render import render_rig_views
+    from stereoweigh.sim.rigs import RIGS
+    from test_appliance import Daemon
+    rig, spec, _ = RIGS["lab"]
+    board = Board.parse(spec)
+    src = catalog.ensure(SCENES, "lab-3l")
+    scene = tmp_path / "boardscene"
+    shutil.copytree(src, scene)
+    (scene / "sequence").mkdir()
+    views = render_rig_views(rig, board, 10, seed=5)
+    for i, (l, r) in enumerate(views):
+        cv2.imwrite(str(scene / "sequence" / f"left_{i:03d}.png"), l)
+        cv2.imwrite(str(scene / "sequence" / f"right_{i:03d}.png"), r)
+        if i == 3:  # the technician held still once: a repeat
+            cv2.imwrite(str(scene / "sequence" / f"left_{i:03d}b.png"), l)
+            cv2.imwrite(str(scene / "sequence" / f"right_{i:03d}b.png"), r)
+    lk = link()
+    d = Daemon([str(daemon)], scene, tmp_path, period=0.0,
+               extra={"service": {"device": lk.box_path}, "data_dir": str(tmp_path / "data")})
+    try:
+        out = tmp_path / "calib.yml"
+        r = cli("calibrate", tmp_path / "views", "--board", spec, "--out", out, "--live", "--port", lk.host_path,
+                "--views", "8", "--max-captures", "11")
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert "good views so far 8/8" in r.stdout and "a repeat" in r.stdout
+        fs = cv2.FileStorage(str(out), cv2.FILE_STORAGE_READ)
+        K1 = fs.getNode("K1").mat()
+        assert abs(K1[0, 0] / rig.left.K[0, 0] - 1) < 0.002
+        assert np.isfinite(fs.getNode("rms_px").real()) and fs.getNode("rms_px").real() < 0.2
+    finally:
+        assert d.stop() == 0

@@ -57,8 +57,12 @@ std::string encode_picture(const Pictures& p, int kind, const std::string& tmp_d
     case 5: made = scaled(p.m.volume.height, true); break;
     default: return {};
   }
+  return encode_gray_png(*g, tmp_dir);
+}
+
+std::string encode_gray_png(const core::Gray8& g, const std::string& tmp_dir) {
   const auto path = std::filesystem::path(tmp_dir) / ("picture-" + std::to_string(::getpid()) + ".png");
-  core::write_png_gray(path.string(), *g);
+  core::write_png_gray(path.string(), g);
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();

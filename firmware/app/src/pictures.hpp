@@ -17,6 +17,7 @@ struct Pictures {
 // 4 disparity (8-bit, scaled over its range, 0 = unknown), 5 height map
 // (8-bit, 0 .. max height, 0 = unknown). `tmp_dir` holds the file libpng
 // writes. Empty for an unknown kind.
+[[nodiscard]] std::string encode_gray_png(const core::Gray8& g, const std::string& tmp_dir);
 [[nodiscard]] std::string encode_picture(const Pictures& p, int kind, const std::string& tmp_dir);
 
 }  // namespace sw::app

@@ -293,6 +293,13 @@ class Appliance : public ApplianceHooks {
   }
   std::string image_png(int kind, std::uint32_t* seq) override {
     std::lock_guard lk(pic_mu_);
+    if (kind >= 6) {  // the last raw capture
+      *seq = cap_seq_;
+      if (cap_seq_ == 0) return {};
+      auto& png = cap_png_[kind - 6];
+      if (png.empty()) png = encode_gray_png(kind == 6 ? cap_l_ : cap_r_, c_.data_dir);
+      return png;
+    }
     *seq = pic_seq_;
     if (!pic_) return {};
     auto& png = png_cache_[kind];
@@ -302,6 +309,7 @@ class Appliance : public ApplianceHooks {
   std::string selftest(bool* ok) override;
   TareReport take_tare(int count) override;
   SphereReport check_sphere() override;
+  CaptureReport capture_raw() override;
   void reboot() override {
     log_app_->info("restart requested over the service port");
     exit_code_ = kExitReboot;
@@ -592,6 +600,9 @@ class Appliance : public ApplianceHooks {
   std::unique_ptr<Pictures> pic_;
   std::uint32_t pic_seq_ = 0;
   std::map<int, std::string> png_cache_;
+  core::Gray8 cap_l_, cap_r_;  // the last raw capture (under pic_mu_)
+  std::uint32_t cap_seq_ = 0;
+  std::string cap_png_[2];
 };
 
 // Runs f on the loop thread (which owns the camera and the measurer) and
@@ -635,6 +646,22 @@ ApplianceHooks::TareReport Appliance::take_tare(int count) {
                        count, s.camera_height_m, s.tilt_deg, 100 * s.coverage);
     return TareReport{set.id, s.camera_height_m, s.tilt_deg, s.coverage, count};
   }, 10 + 10 * count);
+}
+
+ApplianceHooks::CaptureReport Appliance::capture_raw() {
+  return on_loop(mu_, cv_, jobs_, [this] {
+    CaptureOutcome o = capture_->capture();
+    if (o.fault != CaptureFault::kNone)
+      throw service::ServiceError(service::Err::k_busy, "capture failed (fault " + std::to_string(static_cast<int>(o.fault)) +
+                                                            "): see diag status");
+    std::lock_guard pk(pic_mu_);
+    cap_l_ = std::move(o.pair.left.image);
+    cap_r_ = std::move(o.pair.right.image);
+    cap_png_[0].clear();
+    cap_png_[1].clear();
+    ++cap_seq_;
+    return CaptureReport{cap_seq_, cap_l_.width(), cap_l_.height()};
+  }, 15);
 }
 
 ApplianceHooks::SphereReport Appliance::check_sphere() {

@@ -87,7 +87,7 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
   });
   srv.on("image", [&box](const Fields& r) {
     const U kind = service::u(r, "kind");
-    if (kind > 5) throw ServiceError(Err::k_not_found, "image kinds are 0..5");
+    if (kind > 7) throw ServiceError(Err::k_not_found, "image kinds are 0..7");
     std::uint32_t seq = 0;
     const std::string png = box.image_png(static_cast<int>(kind), &seq);
     if (png.empty()) throw ServiceError(Err::k_not_found, "no measurement yet: trigger one first");
@@ -111,6 +111,10 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
     const auto t = box.take_tare(static_cast<int>(n));
     return Fields{{"set_id", t.set_id}, {"camera_height_m", t.camera_height_m}, {"tilt_deg", t.tilt_deg},
                   {"coverage", t.coverage}, {"captures", U(t.captures)}};
+  });
+  srv.on("capture", [&box](const Fields&) {
+    const auto c = box.capture_raw();
+    return Fields{{"seq", U{c.seq}}, {"width", U(c.width)}, {"height", U(c.height)}};
   });
   srv.on("check_sphere", [&box](const Fields& r) {
     const double nominal = service::d(r, "diameter_m");

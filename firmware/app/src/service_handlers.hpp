@@ -39,6 +39,11 @@ class ApplianceHooks {
     std::uint32_t seq = 0;
   };
   virtual SphereReport check_sphere() = 0;
+  struct CaptureReport {
+    std::uint32_t seq = 0;
+    int width = 0, height = 0;
+  };
+  virtual CaptureReport capture_raw() = 0;
   virtual void reboot() = 0;
 };
 

@@ -3,10 +3,14 @@
 // DIR/faults.json, re-read at every capture (absent = no fault):
 //   {"timeout": true, "skew_us": 500, "black": true, "frozen": true, "delay_ms": 3000}
 // so a test can inject a fault, watch the daemon report it, remove the file
-// and watch it recover.
+// and watch it recover. A recorded sequence, DIR/sequence/left_*.png and
+// right_*.png (sorted by name), is served one pair per capture in turn
+// instead of the load pair (calibration views shown to a live box).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 #include <fstream>
 
 #include "sw/core/image/png_io.hpp"
@@ -45,7 +49,14 @@ Faults read_faults(const fs::path& p) {
 class ReplayCamera final : public CameraPair {
  public:
   ReplayCamera(fs::path dir, Clock& clock, core::Gray8 l, core::Gray8 r)
-      : dir_(std::move(dir)), clock_(clock), left_(std::move(l)), right_(std::move(r)) {}
+      : dir_(std::move(dir)), clock_(clock), left_(std::move(l)), right_(std::move(r)) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir_ / "sequence", ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("left_", 0) == 0 && e.path().extension() == ".png") sequence_files_.push_back(n.substr(5));
+    }
+    std::sort(sequence_files_.begin(), sequence_files_.end());
+  }
 
   bool arm() override { return true; }
 
@@ -57,6 +68,15 @@ class ReplayCamera final : public CameraPair {
       return CaptureResult::kTimeout;
     }
     if (!f.frozen) ++sequence_;
+    if (!sequence_files_.empty() && !f.frozen) {
+      const std::string& k = sequence_files_[next_++ % sequence_files_.size()];
+      try {
+        left_ = core::read_png_gray((dir_ / "sequence" / ("left_" + k)).string());
+        right_ = core::read_png_gray((dir_ / "sequence" / ("right_" + k)).string());
+      } catch (const std::exception&) {
+        return CaptureResult::kTimeout;  // a missing file: the camera gave nothing
+      }
+    }
     const std::int64_t t = clock_.now_ns();
     out.left = {copy(left_, f.black), t, sequence_};
     out.right = {copy(right_, f.black), t + f.skew_ns, sequence_};
@@ -76,6 +96,8 @@ class ReplayCamera final : public CameraPair {
   Clock& clock_;
   core::Gray8 left_, right_;
   std::uint64_t sequence_ = 0;
+  std::vector<std::string> sequence_files_;  // suffixes after "left_"
+  std::size_t next_ = 0;
 };
 
 }  // namespace

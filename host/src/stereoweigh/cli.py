@@ -104,13 +104,17 @@ def diag_status(modbus, port, trigger, as_json):
 # -- calibration ------------------------------------------------------------
 
 @main.command("calibrate")
-@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=pathlib.Path))
+@click.argument("folder", type=click.Path(file_okay=False, path_type=pathlib.Path))
 @click.option("--board", "spec", required=True, metavar="SPEC",
               help="chessboard:COLSxROWS:SQUARE_M (inner corners) or charuco:COLSxROWS:SQUARE_M:MARKER_M:DICT")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=pathlib.Path), required=True, help="calib.yml")
 @click.option("--report", type=click.Path(file_okay=False, path_type=pathlib.Path), help="write an HTML report here")
-def calibrate_cmd(folder, spec, out, report):
-    """Calibrate the stereo pair from left*/right* image pairs in FOLDER."""
+@click.option("--live", is_flag=True, help="capture the views from the box first (into FOLDER)")
+@click.option("--port", metavar="DEV", help="the box's service port (with --live)")
+@click.option("--views", "want", type=int, default=15, show_default=True, help="good views to collect (with --live)")
+@click.option("--max-captures", type=int, default=200, show_default=True)
+def calibrate_cmd(folder, spec, out, report, live, port, want, max_captures):
+    """Calibrate the stereo pair from left*/right* image pairs in FOLDER (or captured live into it)."""
     from .calib import report as rep
     from .calib.boards import Board, BoardError
     from .calib.pairs import find_pairs
@@ -120,6 +124,10 @@ def calibrate_cmd(folder, spec, out, report):
         board = Board.parse(spec)
     except BoardError as e:
         _fail(e, 2)
+    if live:
+        _live_capture(folder, board, port, want, max_captures)
+    elif not folder.is_dir():
+        _fail(f"{folder}: no such folder (or capture into it with --live --port DEV)", 2)
     views, problems = find_pairs(folder)
     for p in problems:
         click.echo(f"skipped: {p}", err=True)
@@ -165,6 +173,24 @@ def mount_cmd(hopper, fill_m, material, accuracy, show_all):
                    f"{m.depth_resolution_mm:.2f} mm per pixel")
     density = {"coarse": 1500, "medium": 1575, "fine": 1575}[material]
     click.echo(f"mass error follows the volume error (density {density} kg/m3 from the parameter set)")
+
+
+def _live_capture(folder, board, port, want, max_captures):
+    from .calib.live import capture_views
+    from .transport.service import ServiceError
+
+    if not port:
+        _fail("--live needs --port DEV", 2)
+
+    def progress(kept, want_, n, status):
+        click.echo(f"capture {n}: {status}; good views so far {kept}/{want_}")
+    try:
+        with _client(port, 115200) as c:
+            kept, n = capture_views(c, board, folder, want, max_captures, progress)
+    except ServiceError as e:
+        _fail(e)
+    if kept < want:
+        _fail(f"only {kept} good views in {n} captures: show the board to both cameras, moved and tilted", 8)
 
 
 # -- parameter sets ---------------------------------------------------------
@@ -329,7 +355,7 @@ def box_identify(port, baud, as_json):
     from .ops import flash as ops
 
     with _client(port, baud) as c:
-        r = ops.identify(c)
+        r = ops.identify(c, retries=8)  # a technician waits 5 s for "no answer", not 25
     if as_json:
         click.echo(json.dumps(r))
         return

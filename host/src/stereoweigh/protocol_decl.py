@@ -149,8 +149,9 @@ DECLARATION = {'title': 'stereoweigh service protocol',
                             {'name': 'uptime_s', 't': 'u32'}]},
               {'type': 35,
                'name': 'image',
-               'desc': 'a picture of the last measurement as PNG, in pieces: kind 0 raw left, 1 raw right, 2 '
-                       'rectified left, 3 rectified right, 4 disparity, 5 height map',
+               'desc': 'a picture as PNG, in pieces: of the last measurement kind 0 raw left, 1 raw right, 2 '
+                       'rectified left, 3 rectified right, 4 disparity, 5 height map; of the last capture '
+                       '(message capture) 6 raw left, 7 raw right',
                'request': [{'name': 'kind', 't': 'u8'},
                            {'name': 'seq', 't': 'u32'},
                            {'name': 'offset', 't': 'u32'},
@@ -158,6 +159,14 @@ DECLARATION = {'title': 'stereoweigh service protocol',
                'response': [{'name': 'seq', 't': 'u32'},
                             {'name': 'total', 't': 'u32'},
                             {'name': 'data', 't': 'bytes'}]},
+              {'type': 38,
+               'name': 'capture',
+               'desc': 'capture a raw pair without measuring (calibration views from the live box); its '
+                       'images are kinds 6 and 7',
+               'request': [],
+               'response': [{'name': 'seq', 't': 'u32'},
+                            {'name': 'width', 't': 'u16'},
+                            {'name': 'height', 't': 'u16'}]},
               {'type': 36,
                'name': 'take_tare',
                'desc': 'capture count pairs of the empty hopper, take their per-pixel median as the tare and '

@@ -32,8 +32,8 @@ class FlashReport:
     notes: list = field(default_factory=list)
 
 
-def identify(c: ServiceClient) -> dict:
-    r = c.call("identify", retries=PIECE_RETRIES, timeout_s=PIECE_TIMEOUT_S * 2)
+def identify(c: ServiceClient, retries: int = PIECE_RETRIES) -> dict:
+    r = c.call("identify", retries=retries, timeout_s=PIECE_TIMEOUT_S * 2)
     r["set_sha256"] = r["set_sha256"].hex()
     return r
 

@@ -55,6 +55,7 @@ class ServiceClient:
         self.next_id = (self.next_id + 1) & 0xFFFF or 1
         rid = self.next_id
         wire = fr.encode_frame(fr.Frame(m["type"], 0, rid, fr.encode_fields(m["request"], values)))
+        heard, frames_seen = 0, 0
         for attempt in range(retries + 1):
             if attempt:
                 self.retried += 1
@@ -71,7 +72,9 @@ class ServiceClient:
                 except (serial.SerialException, OSError) as e:
                     raise ServiceError(f"reading from {self.port} failed: {e}. Check the cable and its driver.",
                                        exit_code=4) from None
+                heard += len(data)
                 for f in self.reader.feed(data):
+                    frames_seen += 1
                     if f.flags & fr.F_UNSOLICITED:
                         self.unsolicited.append(f)
                         continue
@@ -88,6 +91,10 @@ class ServiceClient:
                         return fr.decode_fields(m["response"], f.payload)
                     except fr.CodecError:
                         continue  # damaged beyond the CRC's reach: ask again
+        if heard and not frames_seen:
+            raise ServiceError(f"something answers on {self.port} ({heard} bytes) but not in the stereoweigh "
+                               "service protocol: is this the box's service port (not its Modbus RTU port or "
+                               "another device), and the baud rate right?", exit_code=9)
         raise ServiceError(f"no answer from the box on {self.port} to {name} after {retries + 1} tries "
                            f"({timeout_s:.2f} s each): is it powered, is this its service port, is the "
                            f"cable a data cable?", exit_code=3)
