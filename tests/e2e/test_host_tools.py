@@ -160,3 +160,12 @@ def test_live_calibration_collects_views_from_the_box(link, daemon, tmp_path):  
         assert np.isfinite(fs.getNode("rms_px").real()) and fs.getNode("rms_px").real() < 0.2
     finally:
         assert d.stop() == 0
+
+
+def test_watch_shows_live_values_in_a_table(link, box):  # noqa: F811
+    lk = link()
+    d = box(lk)
+    r = cli("diag", "watch", "--modbus", f"127.0.0.1:{d.port}", "--count", "2", "--interval", "0.2")
+    assert r.returncode == 0, r.stdout + r.stderr
+    for k in ("volume_m3", "mass_kg", "audit_counter", "param_set_id"):
+        assert k in r.stdout
