@@ -209,6 +209,7 @@ def test_an_interrupted_flash_resumes_from_its_offset(scene, tmp_path, link, box
     assert r.returncode == 0, r.stdout + r.stderr
     resumed = int(r.stdout.split("resumed at offset ")[1].split()[0])
     assert 0 < resumed < size, r.stdout  # the pieces the box had were not sent again
+    print("interrupted flash: " + next(line for line in r.stdout.splitlines() if "resumed" in line))
     assert identify(lk.host_path)["set_id"] == "lab-1620"
 
 
@@ -362,8 +363,8 @@ def test_a_tare_taken_over_modbus_is_stored_and_survives_a_restart_even_sealed(s
     # no tare images in the configuration: the tare can only come from command 2
     d = box(lk, key=KEY, data_dir=data, tare_images=False)
     with ModbusBox("127.0.0.1", d.port) as mb:
-        v = mb.read().values
-        assert v["status"] & (1 << 8) and v["status"] & (1 << 9)  # tare missing, sealed
+        v = mb.read().values  # the first read already holds the real status
+        assert v["status"] & (1 << 8) and v["status"] & (1 << 9), v["status"]  # tare missing, sealed
         mb.write("command", 2)  # zero setting: allowed while sealed
         wait_for(mb, lambda v: not v["status"] & (1 << 8) and not v["status"] & 1)
     assert identify(lk.host_path)["sealed"] == 1

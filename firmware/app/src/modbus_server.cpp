@@ -65,6 +65,7 @@ bool ModbusServer::start(std::string& error) {
   put_u16(ir, mm::kIr_fw_patch, static_cast<std::uint16_t>(parse_version(build::kVersion, 2)));
   put_u16(ir, mm::kIr_map_version, mm::kMapVersion);
   put_f32(ir, mm::kIr_test_float, mm::kValue_test_float);
+  if (has_initial_) publish(initial_);
   listen_fd_ = modbus_tcp_listen(ctx_, 16);
   if (listen_fd_ < 0) {
     error = "modbus: cannot listen on " + bind_ + ":" + std::to_string(port_) + ": " + modbus_strerror(errno);
@@ -130,6 +131,11 @@ void ModbusServer::stop() {
 
 void ModbusServer::publish(const Published& p) {
   std::lock_guard lk(mu_);
+  if (!map_) {  // before start(): served from the first request on
+    initial_ = p;
+    has_initial_ = true;
+    return;
+  }
   std::uint16_t* ir = map_->tab_input_registers;
   put_u32(ir, mm::kIr_seq, p.seq);
   put_u64(ir, mm::kIr_capture_time_ms, p.capture_time_ms);

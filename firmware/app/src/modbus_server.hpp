@@ -32,6 +32,8 @@ struct Published {
 
 class ModbusServer {
  public:
+  // publish() may be called before start(): the first client then already
+  // reads the real status, never a zeroed map.
   // (holding register address, value) -> 0 or a Modbus exception code.
   using WriteHandler = std::function<int(int address, std::uint16_t value)>;
 
@@ -68,6 +70,8 @@ class ModbusServer {
   modbus_mapping_t* map_ = nullptr;
   int listen_fd_ = -1;
   std::mutex mu_;
+  Published initial_;
+  bool has_initial_ = false;
   std::thread thread_, rtu_thread_;
   modbus_t* rtu_ = nullptr;
   std::atomic<bool> stop_{false};

@@ -247,6 +247,7 @@ class Appliance : public ApplianceHooks {
     capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
     pub_.material_index = static_cast<std::uint16_t>(material_);
     server_ = std::make_unique<ModbusServer>(c_.bind, c_.port, [this](int a, std::uint16_t v) { return on_write(a, v); });
+    publish_status();  // the first client reads the real status (tare missing, sealed), not zeros
     if (!server_->start(err)) return fail(kExitModbus, err);
     if (!c_.rtu.device.empty()) {
       ModbusServer::Rtu rtu = c_.rtu;
