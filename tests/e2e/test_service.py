@@ -229,11 +229,21 @@ def test_a_set_that_never_confirms_is_rolled_back_after_a_restart(scene, tmp_pat
     assert "param_recovery" in log.stdout and "lab-never" in log.stdout and "never confirmed" in log.stdout
 
 
-def test_an_edited_or_deleted_log_entry_is_found_with_its_sequence_number(scene, tmp_path, link, box):
+def _edit(lines):
+    out = lines[:]
+    out[3] = out[3].replace('"details":"', '"details":"(quietly changed) ', 1)
+    assert out[3] != lines[3]
+    return out
+
+
+@pytest.mark.parametrize("tamper,first_bad", [(_edit, 4), (lambda lines: lines[:2] + lines[3:], 3)],
+                         ids=["edited", "deleted"])
+def test_an_edited_or_deleted_log_entry_is_found_with_its_sequence_number(scene, tmp_path, link, box, tamper,
+                                                                          first_bad):
     lk = link()
     data = tmp_path / "box"
     d = box(lk, data_dir=data)
-    for n in (1650, 1660, 1670):  # a few entries: commits and their rollbacks
+    for n in (1650, 1660):  # a few entries: commits and their rollbacks
         assert cli("flash", make_set(tmp_path, scene, f"s{n}", n), "--port", lk.host_path).returncode == 0
         assert cli("box", "rollback", "--port", lk.host_path).returncode == 0
     ok = cli("diag", "log", "--port", lk.host_path, "--verify")
@@ -241,33 +251,12 @@ def test_an_edited_or_deleted_log_entry_is_found_with_its_sequence_number(scene,
     assert d.stop() == 0
     path = data / "events.log"
     lines = path.read_text().splitlines(keepends=True)
-    assert len(lines) >= 7
-    edited = lines[:]
-    edited[3] = edited[3].replace('"details":"', '"details":"(quietly changed) ', 1)
-    assert edited[3] != lines[3]
-    path.write_text("".join(edited))
+    assert len(lines) >= 5
+    path.write_text("".join(tamper(lines)))
     box(lk, data_dir=data)
     r = cli("diag", "log", "--port", lk.host_path, "--verify")
     assert r.returncode == 6, r.stdout + r.stderr
-    assert "BROKEN CHAIN at seq 4" in r.stderr
-
-
-def test_a_deleted_log_entry_is_found(scene, tmp_path, link, box):
-    lk = link()
-    data = tmp_path / "box"
-    d = box(lk, data_dir=data)
-    for n in (1650, 1660):
-        assert cli("flash", make_set(tmp_path, scene, f"s{n}", n), "--port", lk.host_path).returncode == 0
-        assert cli("box", "rollback", "--port", lk.host_path).returncode == 0
-    assert d.stop() == 0
-    path = data / "events.log"
-    lines = path.read_text().splitlines(keepends=True)
-    del lines[2]
-    path.write_text("".join(lines))
-    box(lk, data_dir=data)
-    r = cli("diag", "log", "--port", lk.host_path, "--verify")
-    assert r.returncode == 6, r.stdout + r.stderr
-    assert "BROKEN CHAIN at seq 3" in r.stderr
+    assert f"BROKEN CHAIN at seq {first_bad}" in r.stderr
 
 
 def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(scene, tmp_path, link, box):
@@ -314,6 +303,7 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
 
 def test_trigger_result_images_selftest_status_stream_and_reboot(scene, tmp_path, link, box):
     import struct
+    from stereoweigh.ops.box import download_image
     from stereoweigh.transport.service import ServiceClient
     lk = link()
     d = box(lk)
@@ -329,14 +319,7 @@ def test_trigger_result_images_selftest_status_stream_and_reboot(scene, tmp_path
         assert res["seq"] == v["seq"] and abs(res["volume_m3"] - v["volume_m3"]) <= 1e-6 * max(1, v["volume_m3"])
         sizes = {}
         for kind in range(6):
-            png, off, seq = b"", 0, 0
-            while True:
-                r = c.call("image", kind=kind, seq=seq, offset=off, max=4000)
-                seq = r["seq"]
-                png += r["data"]
-                off += len(r["data"])
-                if off >= r["total"]:
-                    break
+            png, _ = download_image(c, kind)
             assert png[:8] == b"\x89PNG\r\n\x1a\n", kind
             sizes[kind] = struct.unpack(">II", png[16:24])  # IHDR width, height
         assert sizes[0] == sizes[1] and sizes[2] == sizes[3] == sizes[4] == sizes[5]

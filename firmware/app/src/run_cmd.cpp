@@ -426,7 +426,6 @@ class Appliance : public ApplianceHooks {
   // Loop thread only: pub_ is the loop's; published_ the copy others read.
   void publish_status() {
     const Identity id = keeper_.identity();
-    const service::ParamSet cur = keeper_.current();
     std::lock_guard lk(mu_);
     std::uint16_t s = pub_.status & static_cast<std::uint16_t>(~(mm::kStatus_measuring | mm::kStatus_tare_missing |
                                                                  mm::kStatus_sealed | mm::kStatus_params_trial));
@@ -439,7 +438,7 @@ class Appliance : public ApplianceHooks {
     pub_.param_checksum = static_cast<std::uint32_t>(id.set_sha256[0]) << 24 | static_cast<std::uint32_t>(id.set_sha256[1]) << 16 |
                           static_cast<std::uint32_t>(id.set_sha256[2]) << 8 | id.set_sha256[3];
     pub_.audit_counter = static_cast<std::uint32_t>(id.audit_counter);
-    pub_.density_kg_m3 = static_cast<std::uint16_t>(std::lround(cur.f64(density_key(material_))));
+    pub_.density_kg_m3 = static_cast<std::uint16_t>(std::lround(set_.f64(density_key(material_))));
     published_ = pub_;
     server_->publish(pub_);
   }

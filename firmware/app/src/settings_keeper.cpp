@@ -34,6 +34,12 @@ std::string changes(const ParamSet& a, const ParamSet& b) {
   return out.empty() ? "no field changed" : out;
 }
 
+// A set the box makes from the one in force: its name with the store's next
+// generation, e.g. "site-a+7".
+std::string next_id(const std::string& from, std::uint64_t generation) {
+  return (from.substr(0, from.find('+')) + "+" + std::to_string(generation + 1)).substr(0, service::kIdBytes);
+}
+
 bool equal_ct(const std::string& a, const std::string& b) {  // constant time in the length of a
   unsigned char d = a.size() == b.size() ? 0 : 1;
   for (std::size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
@@ -49,7 +55,7 @@ ParamSet SettingsKeeper::open(const ParamSet& factory) {
   std::unique_lock lk(mu_);
   fs::create_directories(c_.data_dir);
   if (fs::path(c_.log_path).has_parent_path()) fs::create_directories(fs::path(c_.log_path).parent_path());
-  const service::LogCheck lc = log_.open();
+  log_.open();  // repairs a torn tail, logs a broken chain
   service::StoreStatus st = store_.open();
   if (!st.recovery.empty())
     log_.append({"param_recovery", "box", st.abandoned_id, st.set.id, st.recovery, true});
@@ -60,7 +66,6 @@ ParamSet SettingsKeeper::open(const ParamSet& factory) {
   }
   const auto s = slurp(fs::path(c_.data_dir) / "sealed");
   sealed_ = s.empty() ? !c_.seal_key_sha256.empty() : s.rfind("sealed", 0) == 0;
-  (void)lc;
   // An upload staged before a restart stays resumable.
   std::ifstream meta(fs::path(c_.data_dir) / "upload.meta");
   std::string sha_hex;
@@ -173,8 +178,7 @@ ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string&
   }
   const ParamSet cur = store_.status().set;
   ParamSet next = cur.with("tare.sha256", sha);
-  const std::string base = cur.id.substr(0, cur.id.find('+'));
-  next.id = (base + "+" + std::to_string(store_.status().generation + 1)).substr(0, service::kIdBytes);
+  next.id = next_id(cur.id, store_.status().generation);
   store_.commit(next.to_container(next.id));
   store_.confirm();
   const ParamSet now = store_.status().set;
@@ -210,8 +214,7 @@ ParamSet SettingsKeeper::change(const std::string& key, const nlohmann::json& va
   const ParamSet cur = store_.status().set;
   ParamSet next = cur.with(key, value);
   // A new id per change: the old one with a generation suffix.
-  const std::string base = cur.id.substr(0, cur.id.find('+'));
-  next.id = (base + "+" + std::to_string(store_.status().generation + 1)).substr(0, service::kIdBytes);
+  next.id = next_id(cur.id, store_.status().generation);
   return commit_locked(next, source, "param_change", lk);
 }
 
