@@ -18,6 +18,7 @@ add_library(sw_core STATIC
   src/stereo/postprocess.cpp
   src/stereo/refine.cpp
   src/stereo/sgm.cpp
+  src/stereo/sweep16.cpp
   src/stereo/windows.cpp
 )
 target_include_directories(sw_core

@@ -52,6 +52,30 @@ TEST(Matcher, ResultDoesNotDependOnThreadCount) {
   }
 }
 
+// The slot sweep (levels whose windows are all 16 wide) and the general
+// sweep compute the same sums, so the same maps: on every level of cones
+// (fine levels through the slots), on tsukuba (one level, range 16, all
+// through the slots), with 8 and 4 paths and both census windows.
+TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
+  app::ThreadPool pool(2);
+  for (const char* scene : {"cones", "tsukuba"}) {
+    const Pair c = load(scene);
+    for (int paths : {8, 4})
+      for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
+        MatcherParams p = cones_params();
+        if (std::string(scene) == "tsukuba") p.max_disp = 15;
+        p.sgm.paths = paths;
+        p.sgm.census = cw;
+        const MatchResult slots = match(c.l, c.r, p, pool);
+        // levels are coarsest first; tsukuba's only level has the range 0..15
+        for (std::size_t l = std::string(scene) == "tsukuba" ? 0 : 1; l < slots.levels.size(); ++l)
+          EXPECT_EQ(slots.levels[l].mean_window, 16.0) << scene << " level " << l;
+        p.sgm.slot_sweep = false;
+        EXPECT_TRUE(same_bits(slots.disp, match(c.l, c.r, p, pool).disp)) << scene << " paths " << paths;
+      }
+  }
+}
+
 // The whole pipeline, not only each kernel, gives the same bits on every
 // SIMD target this CPU runs (x86: SSSE3..AVX3; under qemu: NEON, SVE2).
 TEST(Matcher, EverySimdTargetGivesTheSameDisparityMap) {

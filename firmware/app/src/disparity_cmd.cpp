@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -84,13 +85,27 @@ int run(const Options& o) {
   // does every cycle; each run's time is printed, the last result is kept.
   core::MatchResult r;
   core::SgmWorkspace workspace;
-  double t_match = 0;
+  std::vector<double> t_runs;
+  std::vector<core::StageTimes> stage_runs;
   for (int k = 0; k < o.repeat; ++k) {
     t0 = Clock::now();
     r = core::match(left, right, p, pool, &workspace);
-    t_match = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    if (o.repeat > 1) std::printf("timing_ms run %.2f\n", t_match);
+    t_runs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    stage_runs.push_back(r.times);
+    if (o.repeat > 1) std::printf("timing_ms run %.2f\n", t_runs.back());
   }
+  // Stage times and the match time: medians over the runs (a stage that
+  // occurs twice in a run, like a refinement iteration, is kept apart).
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  for (std::size_t i = 0; i < r.times.size(); ++i) {
+    std::vector<double> v;
+    for (const auto& st : stage_runs) v.push_back(st[i].second);
+    r.times[i].second = median(v);
+  }
+  const double t_match = median(t_runs);
 
   t0 = Clock::now();
   core::write_pfm(o.out, r.disp);

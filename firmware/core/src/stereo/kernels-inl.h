@@ -40,6 +40,19 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   for (int k = valid_end < 0 ? 0 : valid_end; k < w; ++k) cost[k] = kCostOutside;
 }
 
+// Minimum over the lanes. Highway 1.0.3 reduces 16-bit lanes of a 256-bit
+// vector through 32-bit shuffles; halving first lets x86 use PHMINPOSUW.
+template <class D>
+HWY_INLINE std::uint16_t MinLane(D d, hn::Vec<D> v) {
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+  if constexpr (hn::MaxLanes(D()) > 8) {
+    const hn::Half<D> dh;
+    return hn::GetLane(hn::MinOfLanes(dh, hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v))));
+  }
+#endif
+  return hn::GetLane(hn::MinOfLanes(d, v));
+}
+
 // All paths of one pixel in one pass: the cost is loaded once, the path
 // values are summed in registers and the sum stored once. prev[j] points at
 // path j's predecessor values (already shifted to this pixel's window);
@@ -73,7 +86,7 @@ HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const
     }
     hn::StoreU(acc, d, sum + k);
   }
-  for (int j = 0; j < kPaths; ++j) mins[j] = hn::GetLane(hn::MinOfLanes(d, hn::Load(d, run_min[j])));
+  for (int j = 0; j < kPaths; ++j) mins[j] = MinLane(d, hn::Load(d, run_min[j]));
 }
 
 // Lane indices 0..15, loaded rather than built: Highway 1.0.3's Iota is a
@@ -104,7 +117,7 @@ HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, i
   const std::size_t N = hn::Lanes(d);
   auto m = hn::Set(d, kInf);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum<V>(d, a, b, k, begin, end));
-  Winner r{hn::GetLane(hn::MinOfLanes(d, m)), -1, kInf};
+  Winner r{MinLane(d, m), -1, kInf};
   if (r.best == kInf) return r;  // nothing inside [begin, end) is finite
   const auto vbest = hn::Set(d, r.best);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w) && r.index < 0; k += N) {
@@ -121,7 +134,7 @@ HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, i
     const auto near = hn::And(hn::Gt(idx, near_lo), hn::Lt(idx, near_hi));
     m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum<V>(d, a, b, k, begin, end)));
   }
-  r.second = hn::GetLane(hn::MinOfLanes(d, m2));
+  r.second = MinLane(d, m2);
   return r;
 }
 

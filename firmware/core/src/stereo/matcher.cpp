@@ -85,7 +85,9 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
   }
   if (p.refine) {
     t0 = Clock::now();
-    refine_subpixel(left, right, coarse, p.refine_radius, p.refine_iterations, ex);
+    StageTimes st;
+    refine_subpixel(left, right, coarse, p.refine_radius, p.refine_iterations, ex, &st);
+    for (auto& [name, ms] : st) r.times.emplace_back("refine." + name, ms);
     r.times.emplace_back("refine", ms_since(t0));
   }
   t0 = Clock::now();

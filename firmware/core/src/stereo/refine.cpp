@@ -1,7 +1,9 @@
 #include "sw/core/stereo/refine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace sw::core {
@@ -98,55 +100,36 @@ inline Sample cubic(const float* row, int w, float u) {
   return {((a * t + b) * t + c) * t + p1, (3.0f * a * t + 2.0f * b) * t + c};
 }
 
-// In-place separable box sums of radius r (zero outside the image) of
-// several arrays at once, as running sums: add the entering value, subtract
-// the leaving one. Fixed order, so identical bits on every architecture.
-void box_sums(std::vector<std::vector<float>*> arrays, int W, int H, int r, Executor& ex) {
-  const std::size_t n = static_cast<std::size_t>(W) * H;
-  std::vector<std::vector<float>> tmp(arrays.size(), std::vector<float>(n));
-  parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
-    for (std::size_t a = 0; a < arrays.size(); ++a)
-      for (int y = y0; y < y1; ++y) {
-        const float* s = arrays[a]->data() + static_cast<std::size_t>(y) * W;
-        float* d = tmp[a].data() + static_cast<std::size_t>(y) * W;
-        float acc = 0.0f;
-        for (int k = 0; k < std::min(r, W); ++k) acc += s[k];
-        for (int x = 0; x < W; ++x) {
-          if (x + r < W) acc += s[x + r];
-          d[x] = acc;
-          if (x - r >= 0) acc -= s[x - r];
-        }
-      }
-  });
-  // vertical: per column strip, running sums down the rows
-  parallel_ranges(ex, W, ex.concurrency(), [&](int x0, int x1) {
-    const int cw = x1 - x0;
-    std::vector<float> acc(static_cast<std::size_t>(cw));
-    for (std::size_t a = 0; a < arrays.size(); ++a) {
-      std::fill(acc.begin(), acc.end(), 0.0f);
-      const float* s = tmp[a].data();
-      float* d = arrays[a]->data();
-      for (int k = 0; k < std::min(r, H); ++k)
-        for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] += s[static_cast<std::size_t>(k) * W + x0 + x];
-      for (int y = 0; y < H; ++y) {
-        if (y + r < H) {
-          const float* in = s + static_cast<std::size_t>(y + r) * W + x0;
-          for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] += in[x];
-        }
-        float* o = d + static_cast<std::size_t>(y) * W + x0;
-        for (int x = 0; x < cw; ++x) o[x] = acc[static_cast<std::size_t>(x)];
-        if (y - r >= 0) {
-          const float* out = s + static_cast<std::size_t>(y - r) * W + x0;
-          for (int x = 0; x < cw; ++x) acc[static_cast<std::size_t>(x)] -= out[x];
-        }
-      }
-    }
-  });
+// Window sums of one iteration's normal equations, streamed: each band of
+// rows keeps the horizontal (2r+1)-sums of the residual terms of its last
+// 2r+1 rows in a ring and adds them vertically, so nothing image-sized is
+// written but the result. Every sum adds its 2r+1 terms in one fixed order
+// (no running sums): the bits do not depend on where a band starts, hence
+// on the thread count, nor on the architecture.
+struct Terms {
+  std::vector<float> rj, jj, jjd;  // J r, J^2, J^2 d, per pixel of one row
+  explicit Terms(std::size_t n) : rj(n, 0.0f), jj(n, 0.0f), jjd(n, 0.0f) {}
+};
+
+// out[x] = in[x - r] + ... + in[x + r], fixed order; `in` has r zeros on
+// both sides.
+void hsum(const float* in, int W, int r, float* out) {
+  for (int x = 0; x < W; ++x) out[x] = in[x];
+  for (int k = 1; k <= 2 * r; ++k)
+    for (int x = 0; x < W; ++x) out[x] += in[x + k];
 }
 
 }  // namespace
 
-void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int radius, int iterations, Executor& ex) {
+void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int radius, int iterations, Executor& ex,
+                     StageTimes* times) {
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  auto lap = [&](const char* stage) {
+    const auto t = Clock::now();
+    if (times) times->emplace_back(stage, std::chrono::duration<double, std::milli>(t - t0).count());
+    t0 = t;
+  };
   const int W = disp.width(), H = disp.height();
   FloatImage il, ir;
   ex.run(2, [&](int k) {
@@ -154,69 +137,102 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
     f = normalised(k == 0 ? left : right);
     smooth(f);
   });
+  lap("images");
   const std::size_t n = static_cast<std::size_t>(W) * H;
-  std::vector<float> start(n), rj(n), jj(n), jjd(n);
+  std::vector<float> start(n);
   // Pixels next to a disparity edge take part neither as a voter nor as a
   // refined value: a window across an edge would blend two surfaces.
   std::vector<std::uint8_t> use(n, 0);
   parallel_ranges(ex, H, ex.concurrency(), [&](int ya, int yb) {
-  for (int y = ya; y < yb; ++y)
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      const float d = disp.at(x, y);
-      start[i] = d;
-      if (!std::isfinite(d)) continue;
-      bool smooth_here = true;
-      for (int dy = -1; dy <= 1 && smooth_here; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-          const float e = disp.at(xx, yy);
-          if (!std::isfinite(e) || std::fabs(e - d) > kEdgeStep * static_cast<float>(std::abs(dx) + std::abs(dy))) {
-            smooth_here = false;
-            break;
-          }
-        }
-      use[i] = smooth_here ? 1 : 0;
+    for (int y = ya; y < yb; ++y) {
+      const float* d = disp.row(y);
+      const float* up = disp.row(std::max(0, y - 1));
+      const float* dn = disp.row(std::min(H - 1, y + 1));
+      std::copy_n(d, W, start.data() + static_cast<std::size_t>(y) * W);
+      std::uint8_t* u = use.data() + static_cast<std::size_t>(y) * W;
+      // |e - d| <= step is false for an invalid (+inf) neighbour too
+      auto near = [](float e, float dv, float step) { return std::fabs(e - dv) <= step ? 1 : 0; };
+      for (int x = 0; x < W; ++x) {
+        const int xl = std::max(0, x - 1), xr = std::min(W - 1, x + 1);
+        const float v = d[x];
+        const int ok = near(d[xl], v, kEdgeStep) & near(d[xr], v, kEdgeStep) & near(up[x], v, kEdgeStep) &
+                       near(dn[x], v, kEdgeStep) & near(up[xl], v, 2 * kEdgeStep) & near(up[xr], v, 2 * kEdgeStep) &
+                       near(dn[xl], v, 2 * kEdgeStep) & near(dn[xr], v, 2 * kEdgeStep);
+        u[x] = static_cast<std::uint8_t>(ok & (v != std::numeric_limits<float>::infinity() ? 1 : 0));
+      }
     }
   });
 
+  lap("edges");
+  // Each voter j linearises its residual at its own disparity d_j:
+  // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum of
+  // squares: d = (sum J^2 d_j - sum J r_j) / sum J^2. An iteration reads
+  // `from` and writes `to`, so bands never see each other's updates.
+  Disparity other(W, H);
+  const int r = radius, span = 2 * radius + 1;
   for (int it = 0; it < iterations; ++it) {
-    // Each voter j linearises its residual at its own disparity d_j:
-    // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum
-    // of squares: d = (sum J^2 d_j - sum J r_j) / sum J^2.
+    const Disparity& from = it % 2 == 0 ? disp : other;
+    Disparity& to = it % 2 == 0 ? other : disp;
     parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
-      for (int y = y0; y < y1; ++y) {
-        const float* d = disp.row(y);
+      const std::size_t Wp = static_cast<std::size_t>(W + 2 * r);
+      Terms raw(Wp);                                     // one row, r zeros each side
+      std::vector<Terms> ring(static_cast<std::size_t>(span), Terms(static_cast<std::size_t>(W)));
+      Terms acc(static_cast<std::size_t>(W));
+      const int first = std::max(0, y0 - r), last = std::min(H - 1, y1 - 1 + r);
+      for (int yy = first; yy <= last; ++yy) {
+        // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
+        const float* d = from.row(yy);
+        const std::uint8_t* u = use.data() + static_cast<std::size_t>(yy) * W;
         for (int x = 0; x < W; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * W + x;
-          if (!use[i]) {
-            rj[i] = jj[i] = jjd[i] = 0.0f;
+          const std::size_t i = static_cast<std::size_t>(x + r);
+          if (!u[x]) {
+            raw.rj[i] = raw.jj[i] = raw.jjd[i] = 0.0f;
             continue;
           }
-          // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
-          const Sample sr = cubic(ir.row(y), W, static_cast<float>(x) - d[x]);
-          const float res = il.row(y)[x] - sr.v;
-          const float jac = sr.dv;
-          rj[i] = res * jac;
-          jj[i] = jac * jac;
-          jjd[i] = jj[i] * d[x];
+          const Sample sr = cubic(ir.row(yy), W, static_cast<float>(x) - d[x]);
+          const float res = il.row(yy)[x] - sr.v;
+          raw.rj[i] = res * sr.dv;
+          raw.jj[i] = sr.dv * sr.dv;
+          raw.jjd[i] = raw.jj[i] * d[x];
+        }
+        Terms& h = ring[static_cast<std::size_t>(yy % span)];
+        hsum(raw.rj.data(), W, r, h.rj.data());
+        hsum(raw.jj.data(), W, r, h.jj.data());
+        hsum(raw.jjd.data(), W, r, h.jjd.data());
+        const int y = yy - r;  // the row whose window is now complete
+        if (y < y0 && yy != last) continue;
+        for (int yo = std::max(y, y0); yo <= (yy == last ? y1 - 1 : y); ++yo) {
+          // rows yo-r .. yo+r inside the image, top to bottom
+          const int a = std::max(0, yo - r), b = std::min(H - 1, yo + r);
+          const Terms& t0 = ring[static_cast<std::size_t>(a % span)];
+          std::copy(t0.rj.begin(), t0.rj.end(), acc.rj.begin());
+          std::copy(t0.jj.begin(), t0.jj.end(), acc.jj.begin());
+          std::copy(t0.jjd.begin(), t0.jjd.end(), acc.jjd.begin());
+          for (int k = a + 1; k <= b; ++k) {
+            const Terms& t = ring[static_cast<std::size_t>(k % span)];
+            for (int x = 0; x < W; ++x) {
+              acc.rj[static_cast<std::size_t>(x)] += t.rj[static_cast<std::size_t>(x)];
+              acc.jj[static_cast<std::size_t>(x)] += t.jj[static_cast<std::size_t>(x)];
+              acc.jjd[static_cast<std::size_t>(x)] += t.jjd[static_cast<std::size_t>(x)];
+            }
+          }
+          const float* din = from.row(yo);
+          float* dout = to.row(yo);
+          const std::uint8_t* uo = use.data() + static_cast<std::size_t>(yo) * W;
+          const float* st = start.data() + static_cast<std::size_t>(yo) * W;
+          for (int x = 0; x < W; ++x) {
+            const std::size_t i = static_cast<std::size_t>(x);
+            float v = din[x];
+            if (uo[x] && acc.jj[i] >= kMinHessian)
+              v = std::clamp((acc.jjd[i] - acc.rj[i]) / acc.jj[i], st[x] - kMaxStep, st[x] + kMaxStep);
+            dout[x] = v;
+          }
         }
       }
     });
-    box_sums({&rj, &jj, &jjd}, W, H, radius, ex);
-    parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
-      for (int y = y0; y < y1; ++y) {
-        float* d = disp.row(y);
-        for (int x = 0; x < W; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * W + x;
-          if (!use[i] || jj[i] < kMinHessian) continue;
-          const float target = (jjd[i] - rj[i]) / jj[i];
-          d[x] = std::clamp(target, start[i] - kMaxStep, start[i] + kMaxStep);
-        }
-      }
-    });
+    lap("iteration");
   }
+  if (iterations % 2 == 1) disp = std::move(other);
 }
 
 }  // namespace sw::core

@@ -21,54 +21,12 @@
 #include <hwy/highway.h>
 
 #include "stereo/kernels-inl.h"
+#include "stereo/select-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
 namespace kn = sw::core::kern::HWY_NAMESPACE;
 using kern::kInf;
-
-// Winners of row y from the sums a (first sweep) + b (second), the
-// right-view winners from the same sums, and the left-right check.
-void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, const std::uint16_t* b,
-               std::vector<int>& dint, std::vector<std::uint16_t>& best_r, std::vector<std::uint16_t>& disp_r) {
-  const DisparityWindows& win = *c.win;
-  const int W = win.width;
-  const std::size_t row0 = win.offset[win.index(0, y)];
-  const float inf = std::numeric_limits<float>::infinity();
-  const auto uniq = static_cast<unsigned>(100 - c.p->uniqueness);
-  std::fill(best_r.begin(), best_r.end(), kInf);
-  std::fill(disp_r.begin(), disp_r.end(), kInf);
-  float* out = c.out->row(y);
-  for (int x = 0; x < W; ++x) {
-    const std::size_t i = win.index(x, y);
-    const int lo = win.lo[i], w = win.w(i);
-    int bg, en;
-    valid_lanes(win, x, lo, w, bg, en);
-    const std::uint16_t* sa = a + (win.offset[i] - row0);
-    const std::uint16_t* sb = b + (win.offset[i] - row0);
-    dint[static_cast<std::size_t>(x)] = -1;
-    out[x] = inf;
-    if (bg >= en) continue;
-    // reversed right-view arrays (j = W-1-xr), padded past xr < 0
-    const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
-    kn::RightMin(sa, sb, w, bg, en, lo, best_r.data() + j0, disp_r.data() + j0);
-    const kern::Winner wn = kn::SelectWinner(sa, sb, w, bg, en);
-    if (wn.index < 0) continue;
-    if (wn.second != kInf && 100u * wn.best > uniq * wn.second) continue;
-    const int k = wn.index;
-    float frac = 0.0f;
-    if (k - 1 >= bg && k + 1 < en)
-      frac = subpixel_offset(c.p->fit, sa[k - 1] + sb[k - 1], sa[k] + sb[k], sa[k + 1] + sb[k + 1]);
-    dint[static_cast<std::size_t>(x)] = lo + k;
-    out[x] = static_cast<float>(lo + k) + frac;
-  }
-  for (int x = 0; x < W; ++x) {
-    const int d = dint[static_cast<std::size_t>(x)];
-    if (d < 0) continue;
-    const int dr = disp_r[static_cast<std::size_t>(W - 1 - (x - d))];
-    if (dr == kInf || std::abs(dr - d) > c.p->lr_tolerance) out[x] = inf;
-  }
-}
 
 void Sweep(const SweepContext& c, int dir) {
   const DisparityWindows& win = *c.win;
@@ -248,7 +206,13 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.claimed = &claimed;
   c.stored = &stored;
   c.out = &disp;
-  ex.run(2, [&](int k) { HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1); });
+  const bool slots = p.slot_sweep && win.max_width == kern::kChunk;
+  ex.run(2, [&](int k) {
+    if (slots)
+      detail::sweep16(c, k == 0 ? +1 : -1);
+    else
+      HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1);
+  });
   if (times) times->emplace_back("aggregate+select", ms_since(t0));
   return disp;
 }

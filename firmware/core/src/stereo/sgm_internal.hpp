@@ -72,4 +72,8 @@ inline void valid_lanes(const DisparityWindows& win, int x, int lo, int w, int& 
   if (end < begin) end = begin;
 }
 
+// The sweep for levels whose windows are all kChunk wide (sweep16.cpp); the
+// same sums and winners as the general one, with less per-pixel bookkeeping.
+void sweep16(const SweepContext& c, int dir);
+
 }  // namespace sw::core::detail

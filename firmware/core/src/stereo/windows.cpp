@@ -59,43 +59,63 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
 
   // Bounds over each coarse pixel's neighbourhood, computed once per coarse
   // pixel (4 fine pixels share a parent) with separable min/max filters
-  // (exact, so every architecture gets the same windows). A second, wider
-  // pass gives pixels without a valid neighbour something to centre on.
+  // over rows padded with the neutral values, so the loops vectorise (min
+  // and max are exact: every architecture gets the same windows). +inf
+  // (invalid) never lowers the min; for the max it is replaced by -inf.
   const float inf = std::numeric_limits<float>::infinity();
-  auto bounds = [&](int r, std::vector<float>& lo_out, std::vector<float>& hi_out) {
-    const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
-    std::vector<float> lo_h(n_c), hi_h(n_c);
+  const int r = p.neighbourhood;
+  const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
+  std::vector<float> lo_h(n_c), hi_h(n_c);
+  {
+    std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * r), inf), mx_pad(mn_pad.size(), -inf);
     for (int y = 0; y < ch; ++y) {
       const float* row = coarse.row(y);
       for (int x = 0; x < cw; ++x) {
-        float mn = inf, mx = -inf;
-        for (int xx = std::max(0, x - r); xx <= std::min(cw - 1, x + r); ++xx) {
-          const float v = row[xx];
-          if (v < mn) mn = v;                   // +inf (invalid) never lowers the min
-          if (v > mx && v != inf) mx = v;       // nor raises the max
+        mn_pad[static_cast<std::size_t>(x + r)] = row[x];
+        mx_pad[static_cast<std::size_t>(x + r)] = row[x] == inf ? -inf : row[x];
+      }
+      float* lo_r = lo_h.data() + static_cast<std::size_t>(y) * cw;
+      float* hi_r = hi_h.data() + static_cast<std::size_t>(y) * cw;
+      std::copy_n(mn_pad.data(), cw, lo_r);
+      std::copy_n(mx_pad.data(), cw, hi_r);
+      for (int k = 1; k <= 2 * r; ++k) {
+        const float* mnk = mn_pad.data() + k;
+        const float* mxk = mx_pad.data() + k;
+        for (int x = 0; x < cw; ++x) {
+          lo_r[x] = std::min(lo_r[x], mnk[x]);
+          hi_r[x] = std::max(hi_r[x], mxk[x]);
         }
-        lo_h[static_cast<std::size_t>(y) * cw + x] = mn;
-        hi_h[static_cast<std::size_t>(y) * cw + x] = mx;
       }
     }
-    lo_out.assign(n_c, inf);
-    hi_out.assign(n_c, -inf);
-    for (int y = 0; y < ch; ++y) {
-      float* lo_r = lo_out.data() + static_cast<std::size_t>(y) * cw;
-      float* hi_r = hi_out.data() + static_cast<std::size_t>(y) * cw;
-      for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
-        const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
-        const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
-        for (int x = 0; x < cw; ++x) {
-          lo_r[x] = std::min(lo_r[x], l[x]);
-          hi_r[x] = std::max(hi_r[x], h[x]);
-        }
+  }
+  std::vector<float> lo_n(n_c, inf), hi_n(n_c, -inf);
+  for (int y = 0; y < ch; ++y) {
+    float* lo_r = lo_n.data() + static_cast<std::size_t>(y) * cw;
+    float* hi_r = hi_n.data() + static_cast<std::size_t>(y) * cw;
+    for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
+      const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
+      const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
+      for (int x = 0; x < cw; ++x) {
+        lo_r[x] = std::min(lo_r[x], l[x]);
+        hi_r[x] = std::max(hi_r[x], h[x]);
       }
+    }
+  }
+  // Pixels without a valid neighbour look wider for something to centre
+  // on; few do, so that neighbourhood is scanned only for them.
+  const int rw = p.neighbourhood * 4 + 2;
+  auto wide = [&](int cx, int cy, float& mn, float& mx) {
+    mn = inf;
+    mx = -inf;
+    for (int yy = std::max(0, cy - rw); yy <= std::min(ch - 1, cy + rw); ++yy) {
+      const float* row = coarse.row(yy);
+      for (int xx = std::max(0, cx - rw); xx <= std::min(cw - 1, cx + rw); ++xx)
+        if (row[xx] != inf) {
+          mn = std::min(mn, row[xx]);
+          mx = std::max(mx, row[xx]);
+        }
     }
   };
-  std::vector<float> lo_n, hi_n, lo_w, hi_w;
-  bounds(p.neighbourhood, lo_n, hi_n);
-  bounds(p.neighbourhood * 4 + 2, lo_w, hi_w);
 
   // The window depends only on the coarse parent: decide it once per
   // parent, then give it to the (up to) four children.
@@ -116,9 +136,9 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
           if (std::isfinite(own)) lo = static_cast<int>(std::floor(2.0f * own)) - cap / 2;
           span = cap;
         }
-      } else if (std::isfinite(lo_w[ci])) {
-        lo = static_cast<int>(std::floor(2.0f * lo_w[ci])) - p.margin;
-        span = std::min(cap, static_cast<int>(std::ceil(2.0f * hi_w[ci])) + p.margin - lo + 1);
+      } else if (float wmn, wmx; wide(cx, cy, wmn, wmx), std::isfinite(wmn)) {
+        lo = static_cast<int>(std::floor(2.0f * wmn)) - p.margin;
+        span = std::min(cap, static_cast<int>(std::ceil(2.0f * wmx)) + p.margin - lo + 1);
       } else {
         lo = min_disp;
         span = std::min(cap, full_span);

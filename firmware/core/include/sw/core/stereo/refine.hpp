@@ -16,6 +16,7 @@
 // Floating point in a fixed order, no fused multiply-add: identical bits on
 // x86-64 and aarch64.
 #include "sw/core/image/plane.hpp"
+#include "sw/core/stereo/sgm.hpp"
 #include "sw/core/util/executor.hpp"
 
 namespace sw::core {
@@ -23,6 +24,7 @@ namespace sw::core {
 // Refines every finite value of `disp` in place; a value moves at most one
 // pixel from where it started, and not at all where the window has no
 // texture.
-void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int radius, int iterations, Executor& ex);
+void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int radius, int iterations, Executor& ex,
+                     StageTimes* times = nullptr);
 
 }  // namespace sw::core

@@ -27,6 +27,9 @@ struct SgmParams {
   int uniqueness = 5;        // percent the second best (outside +-1) must exceed the best by
   int lr_tolerance = 1;      // |d_left - d_right| allowed, pixels
   SubpixelFit fit = SubpixelFit::kSymmetricV;
+  // Levels whose windows are all 16 wide take a sweep with fixed entry
+  // slots; false forces the general sweep (the tests compare the two).
+  bool slot_sweep = true;
 };
 
 // Throws Error(kInvalidArgument) with the reason when a parameter is out of

@@ -29,7 +29,7 @@ struct DisparityWindows {
 struct WindowParams {
   int margin = 2;          // disparities added on both sides of the coarse min..max
   int neighbourhood = 1;   // coarse radius whose estimates bound the window
-  int max_chunks = 4;      // widest window at a fine level: 64 disparities
+  int max_chunks = 1;      // widest window at a fine level: 16 disparities (see docs/disparity.md)
 };
 
 // Every pixel gets [min_disp, max_disp] (rounded up to whole chunks).

@@ -1,0 +1,78 @@
+// Per-target selection of one row's winners (Highway "-inl.h" idiom), shared
+// by the general sweep (sgm.cpp) and the 16-lane sweep (sweep16.cpp).
+#if defined(SW_STEREO_SELECT_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef SW_STEREO_SELECT_INL_H_
+#undef SW_STEREO_SELECT_INL_H_
+#else
+#define SW_STEREO_SELECT_INL_H_
+#endif
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <vector>
+
+#include <hwy/highway.h>
+
+#include "stereo/kernels-inl.h"
+#include "stereo/sgm_internal.hpp"
+#include "stereo/subpixel.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::detail::HWY_NAMESPACE {
+namespace kn = sw::core::kern::HWY_NAMESPACE;
+
+// Winners of row y from the sums a (first sweep) + b (second), the
+// right-view winners from the same sums, and the left-right check.
+HWY_INLINE void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, const std::uint16_t* b,
+               std::vector<int>& dint, std::vector<std::uint16_t>& best_r, std::vector<std::uint16_t>& disp_r) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width;
+  const std::size_t row0 = win.offset[win.index(0, y)];
+  const float inf = std::numeric_limits<float>::infinity();
+  const auto uniq = static_cast<unsigned>(100 - c.p->uniqueness);
+  std::fill(best_r.begin(), best_r.end(), kern::kInf);
+  std::fill(disp_r.begin(), disp_r.end(), kern::kInf);
+  float* out = c.out->row(y);
+  for (int x = 0; x < W; ++x) {
+    const std::size_t i = win.index(x, y);
+    const int lo = win.lo[i], w = win.w(i);
+    int bg, en;
+    valid_lanes(win, x, lo, w, bg, en);
+    const std::uint16_t* sa = a + (win.offset[i] - row0);
+    const std::uint16_t* sb = b + (win.offset[i] - row0);
+    dint[static_cast<std::size_t>(x)] = -1;
+    out[x] = inf;
+    if (bg >= en) continue;
+    // reversed right-view arrays (j = W-1-xr), padded past xr < 0
+    const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
+    kern::Winner wn;
+    if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
+      // the common case, with the window's bounds known to the compiler
+      kn::RightMin(sa, sb, kern::kChunk, 0, kern::kChunk, lo, best_r.data() + j0, disp_r.data() + j0);
+      wn = kn::SelectWinner(sa, sb, kern::kChunk, 0, kern::kChunk);
+    } else {
+      kn::RightMin(sa, sb, w, bg, en, lo, best_r.data() + j0, disp_r.data() + j0);
+      wn = kn::SelectWinner(sa, sb, w, bg, en);
+    }
+    if (wn.index < 0) continue;
+    if (wn.second != kern::kInf && 100u * wn.best > uniq * wn.second) continue;
+    const int k = wn.index;
+    float frac = 0.0f;
+    if (k - 1 >= bg && k + 1 < en)
+      frac = subpixel_offset(c.p->fit, sa[k - 1] + sb[k - 1], sa[k] + sb[k], sa[k + 1] + sb[k + 1]);
+    dint[static_cast<std::size_t>(x)] = lo + k;
+    out[x] = static_cast<float>(lo + k) + frac;
+  }
+  for (int x = 0; x < W; ++x) {
+    const int d = dint[static_cast<std::size_t>(x)];
+    if (d < 0) continue;
+    const int dr = disp_r[static_cast<std::size_t>(W - 1 - (x - d))];
+    if (dr == kern::kInf || std::abs(dr - d) > c.p->lr_tolerance) out[x] = inf;
+  }
+}
+
+}  // namespace sw::core::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // SW_STEREO_SELECT_INL_H_

@@ -1,0 +1,165 @@
+// Semi-global aggregation for a level whose windows are all one chunk (16
+// lanes) wide: every finer level with the default WindowParams, and any
+// level whose whole range fits 16 disparities. It computes exactly what the
+// general sweep of sgm.cpp computes (tests/unit/test_matcher.cpp holds the
+// two together bit for bit); only the bookkeeping differs. Every path entry
+// has a fixed slot in its row buffer with +inf on both sides, written once;
+// a pixel's volume offset is 16 x its index; and a pixel looks up nothing
+// but its predecessors' first disparities and minima.
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "sgm_internal.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "stereo/sweep16.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include "stereo/kernels-inl.h"
+#include "stereo/select-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::detail::HWY_NAMESPACE {
+namespace kn = sw::core::kern::HWY_NAMESPACE;
+using kern::kChunk;
+using kern::kInf;
+
+// One path's entries for one image row: pixel x's values at
+// kChunk + kSlot * x, with kChunk lanes of +inf between neighbours and at
+// both ends. Values are only ever written to their slots, so the pads stay
+// +inf and a neighbour read at a shift |s| < kChunk needs no copy.
+struct SlotRow {
+  static constexpr int kSlot = 2 * kChunk;
+  std::vector<std::uint16_t> buf;
+  std::vector<std::uint16_t> min;  // per pixel: min over its entry
+  explicit SlotRow(int width)
+      : buf(static_cast<std::size_t>(kSlot) * static_cast<std::size_t>(width) + kChunk, kInf),
+        min(static_cast<std::size_t>(width)) {}
+  std::uint16_t* values(int x) { return buf.data() + kChunk + static_cast<std::size_t>(kSlot) * static_cast<std::size_t>(x); }
+};
+
+// The predecessor's values seen from a window `shift` disparities higher,
+// for a shift too wide for the pads: copied into t with +inf around them.
+const std::uint16_t* FarEntry(const std::uint16_t* lq, int shift, std::uint16_t* t) {
+  for (int u = -1; u <= kChunk; ++u) {
+    const int idx = shift + u;
+    t[u + 1] = idx >= 0 && idx < kChunk ? lq[idx] : kInf;
+  }
+  return t + 1;
+}
+
+template <int kPaths>
+void SweepRows(const SweepContext& c, int dir) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width, H = win.height;
+  const Step* steps = kPaths == 4 ? kForward8.data() : kForward4.data();
+  const auto p1 = static_cast<std::uint16_t>(c.p->p1);
+  const int words = c.cl->words;
+  const std::size_t row_len = static_cast<std::size_t>(W) * kChunk;
+
+  // Right census codes of a row, reversed (see sgm.cpp).
+  const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + 3 * kChunk;
+  std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
+  std::vector<std::uint16_t> cost(row_len + kChunk), sums(row_len + kChunk);
+  std::vector<std::uint16_t> tmp(static_cast<std::size_t>(kPaths) * 3 * kChunk);
+  const std::vector<std::uint16_t> inf_entry(3 * kChunk, kInf);
+  const std::uint16_t* start_entry = inf_entry.data() + kChunk;  // path start: L = C
+  std::vector<int> dint(static_cast<std::size_t>(W));
+  const std::size_t rvlen = static_cast<std::size_t>(W) + 2 * kChunk;
+  std::vector<std::uint16_t> best_r(rvlen), disp_r(rvlen);
+  std::vector<SlotRow> rows(static_cast<std::size_t>(2 * kPaths), SlotRow(W));
+
+  const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
+  const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
+  for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
+    const std::size_t row0 = win.index(0, y) * kChunk;
+    // The first sweep to reach a row writes its sums straight into the
+    // volume; the second keeps its own and selects (see SweepContext).
+    const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
+    std::uint16_t* sum_row = first ? c.volume + row0 : sums.data();
+
+    const std::uint32_t* cr0 = c.cr->w[0].row(y);
+    const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
+    for (int x = 0; x < W; ++x) {
+      rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
+      if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
+    }
+    const std::uint32_t* cl0 = c.cl->w[0].row(y);
+    const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
+    const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
+    for (int x = 0; x < W; ++x) {
+      const int lo = lo_row[x];
+      int b, e;
+      valid_lanes(win, x, lo, kChunk, b, e);
+      const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
+      kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, kChunk, b, e,
+                     cost.data() + static_cast<std::size_t>(x) * kChunk);
+    }
+
+    const std::uint8_t* img = c.left->row(y);
+    const bool has_prev_row = y != y0;
+    const std::uint8_t* img_prev = has_prev_row ? c.left->row(y - dir) : img;
+    const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
+    SlotRow* out_rows[kPaths];
+    SlotRow* pred_rows[kPaths];
+    for (int k = 0; k < kPaths; ++k) {
+      out_rows[k] = &rows[static_cast<std::size_t>(2 * k + parity)];
+      // the horizontal path's predecessor is in the current row
+      pred_rows[k] = k == 0 ? out_rows[k] : &rows[static_cast<std::size_t>(2 * k + (parity ^ 1))];
+    }
+    for (int x = x0; x != x1; x += dir) {
+      const int lo = lo_row[x];
+      const std::uint16_t* prev[kPaths];
+      std::uint16_t minq[kPaths], p2[kPaths], mins[kPaths];
+      std::uint16_t* out[kPaths];
+      for (int k = 0; k < kPaths; ++k) {
+        out[k] = out_rows[k]->values(x);
+        const int px = x + dir * steps[k].dx;
+        const bool row_path = k != 0;
+        if (px < 0 || px >= W || (row_path && !has_prev_row)) {
+          prev[k] = start_entry;
+          minq[k] = 0;
+          p2[k] = 0;
+          continue;
+        }
+        const int shift = lo - (row_path ? lo_prev[px] : lo_row[px]);
+        const std::uint16_t* lq = pred_rows[k]->values(px);
+        prev[k] = static_cast<unsigned>(shift + kChunk - 1) <= 2u * (kChunk - 1)
+                      ? lq + shift
+                      : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(k) * 3 * kChunk);
+        minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
+        const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
+        p2[k] = c.p2_of_gradient[static_cast<std::size_t>(g < 0 ? -g : g)];
+      }
+      kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kChunk, prev, minq, p2, p1, kChunk, out,
+                             mins, sum_row + static_cast<std::size_t>(x) * kChunk);
+      for (int k = 0; k < kPaths; ++k) out_rows[k]->min[static_cast<std::size_t>(x)] = mins[k];
+    }
+    if (first) {
+      (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
+    } else {
+      while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
+      SelectRow(c, y, c.volume + row0, sums.data(), dint, best_r, disp_r);
+    }
+  }
+}
+
+void Sweep16(const SweepContext& c, int dir) {
+  if (c.p->paths == 8)
+    SweepRows<4>(c, dir);
+  else
+    SweepRows<2>(c, dir);
+}
+
+}  // namespace sw::core::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sw::core::detail {
+HWY_EXPORT(Sweep16);
+void sweep16(const SweepContext& c, int dir) { HWY_DYNAMIC_DISPATCH(Sweep16)(c, dir); }
+}  // namespace sw::core::detail
+#endif
