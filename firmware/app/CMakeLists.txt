@@ -18,6 +18,7 @@ add_library(sw_app STATIC
   src/watchdog.cpp
   src/disparity_cmd.cpp
   src/measure_cmd.cpp
+  src/stored_tare.cpp
   src/measurer.cpp
   src/params_apply.cpp
   src/params_cmd.cpp

@@ -82,7 +82,8 @@ def test_mass_is_volume_times_density(daemon, scene_dirs):
 
 def test_aarch64_gives_the_same_numbers(daemon, aarch64_cmd, scene_dirs):
     d = scene_dirs["hopper-1.2m"]
-    a, b = measure([str(daemon)], d), measure(aarch64_cmd, d)
+    # both match the tare pair themselves (a stored tare is per executable anyway)
+    a, b = measure([str(daemon)], d, "--fresh-tare"), measure(aarch64_cmd, d, "--fresh-tare")
     for k in a:
         if k != "timing_ms":
             assert a[k] == b[k], k
@@ -118,3 +119,48 @@ def test_bad_scene_gets_a_specific_error_and_no_volume(daemon, scene_dirs, tmp_p
     assert p.returncode == code, (p.returncode, p.stderr)
     assert p.stdout == "", "printed a volume it cannot stand behind"
     assert p.stderr.startswith("stereoweighd measure: ")
+
+
+def _same_numbers(a, b):
+    for k in a:
+        if k not in ("timing_ms", "tare"):
+            assert a[k] == b[k], k
+
+
+def test_the_tare_is_stored_and_reused_only_while_what_made_it_is_unchanged(daemon, scene_dirs, tmp_path):
+    d = _copy(scene_dirs["lab-3l"], tmp_path / "s")
+    for f in (d / "tare").glob("stored_disparity.*"):
+        f.unlink()
+    first = measure([str(daemon)], d)
+    assert first["tare"] == "matched, stored"
+    second = measure([str(daemon)], d)
+    assert second["tare"] == "reused"
+    _same_numbers(first, second)
+    assert measure([str(daemon)], d, "--fresh-tare")["tare"] == "matched, stored"
+
+    # a tare image changed by one grey level in one pixel: the stored map is stale
+    img = cv2.imread(str(d / "tare" / "left.png"), cv2.IMREAD_GRAYSCALE)
+    img[10, 10] ^= 1
+    cv2.imwrite(str(d / "tare" / "left.png"), img)
+    changed = measure([str(daemon)], d)
+    assert changed["tare"] == "matched, stored"
+    # so is it after a new calibration (one more digit on the baseline)
+    calib = (d / "calib.yml").read_text()
+    (d / "calib.yml").write_text(calib.replace("T:", "# recalibrated\nT:", 1) if "T:" in calib else calib + "\n# recalibrated\n")
+    assert measure([str(daemon)], d)["tare"] == "matched, stored"
+
+    # a damaged stored map is never used: matched again, same numbers
+    pfm = d / "tare" / "stored_disparity.pfm"
+    pfm.write_bytes(pfm.read_bytes()[: pfm.stat().st_size // 2])
+    again = measure([str(daemon)], d)
+    assert again["tare"] == "matched, stored"
+    _same_numbers(changed, again)
+
+    # where it cannot be stored, the tare is matched and the measurement stands
+    for f in (d / "tare").glob("stored_disparity.*"):
+        f.unlink()
+    (d / "tare" / "stored_disparity.pfm.tmp").mkdir()
+    unstored = measure([str(daemon)], d)
+    assert unstored["tare"] == "matched"
+    _same_numbers(changed, unstored)
+    assert not (d / "tare" / "stored_disparity.key").exists()

@@ -1,15 +1,18 @@
 """tools/bench measure: stereoweighd measure on a 1.6 MP (1456x1088) scene, time per stage.
 
 The scene is the catalogue's lab pile rendered at the IMX296's size (cached
-in build/bench). Median of N runs of the whole command (each run matches
-the tare and the load pair), and the stages of the median run.
+in build/bench). Each run is the whole command in a fresh process (PNG
+decoding, rectification maps, matching, volume). First one run with
+--fresh-tare: the tare pair is matched too and its map stored beside it
+(tare/stored_disparity.pfm). Then N runs that reuse the stored tare, as the
+box does every cycle: their median is the figure against the 400 ms target,
+with the stages of the median run.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import subprocess
 from dataclasses import replace
 
@@ -37,22 +40,26 @@ def main():
     a = ap.parse_args()
     d = scene()
     truth = json.loads((d / "truth.json").read_text())
-    runs = []
-    for _ in range(a.runs):
-        p = subprocess.run([str(DAEMON), "measure", str(d), "--json", "--threads", str(a.threads)],
+    def run(*extra):
+        p = subprocess.run([str(DAEMON), "measure", str(d), "--json", "--threads", str(a.threads), *extra],
                            capture_output=True, text=True, check=True)
-        runs.append(json.loads(p.stdout))
+        return json.loads(p.stdout)
+
+    first = run("--fresh-tare")
+    runs = [run() for _ in range(a.runs)]
+    assert all(m["tare"] == "reused" for m in runs), [m["tare"] for m in runs]
     runs.sort(key=lambda m: m["timing_ms"]["total"])
     med = runs[len(runs) // 2]
-    print(f"\nstereoweighd measure, 1456x1088, {a.threads} threads, median of {a.runs} runs: "
-          f"{med['timing_ms']['total']:.0f} ms (target 400 ms)")
-    print("| stage | ms |\n|---|---|")
+    print(f"\nstereoweighd measure, 1456x1088, {a.threads} threads, a fresh process each run")
+    print(f"- with the tare matched and stored (--fresh-tare): {first['timing_ms']['total']:.0f} ms")
+    print(f"- with the stored tare, median of {a.runs} runs: {med['timing_ms']['total']:.0f} ms (target 400 ms)")
+    print("\nstages of the median run:\n| stage | ms |\n|---|---|")
     for k, v in med["timing_ms"].items():
         print(f"| {k} | {v:.1f} |")
     print(f"\nvolume {med['volume_m3'] * 1000:.3f} L, truth {truth['volume_m3'] * 1000:.3f} L "
-          f"({100 * (med['volume_m3'] / truth['volume_m3'] - 1):+.2f} %)")
-    print("all runs (ms): " + ", ".join(f"{m['timing_ms']['total']:.0f}" for m in runs))
-
+          f"({100 * (med['volume_m3'] / truth['volume_m3'] - 1):+.2f} %); the fresh-tare run gave the same: "
+          f"{first['volume_m3'] == med['volume_m3']}")
+    print("all runs with the stored tare (ms): " + ", ".join(f"{m['timing_ms']['total']:.0f}" for m in runs))
 
 if __name__ == "__main__":
     main()

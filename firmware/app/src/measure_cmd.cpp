@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/geometry/rectification.hpp"
@@ -19,6 +20,7 @@
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "measurer.hpp"
+#include "stored_tare.hpp"
 #include "png_out.hpp"
 #include "thread_pool.hpp"
 
@@ -34,6 +36,7 @@ struct Options {
   std::string scene, material, save_debug;
   double density = -1;
   bool json = false;
+  bool fresh_tare = false;
   int threads = 2;
 };
 
@@ -102,20 +105,50 @@ int run(const Options& o) {
   Measurer measurer(calib, pool);
   timing["rectify_maps"] = ms(t0);
 
+  // The tare: its stored map when what made it is unchanged, else matched
+  // from the pair (and stored).
   t0 = Clock::now();
-  const core::Gray8 tl = load_image(scene / "tare" / "left.png"), tr = load_image(scene / "tare" / "right.png");
-  const core::Gray8 ll = load_image(scene / "load" / "left.png"), lr = load_image(scene / "load" / "right.png");
-  for (const core::Gray8* g : {&tr, &ll, &lr})
-    if (g->width() != tl.width() || g->height() != tl.height())
-      throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
+  const std::string key = stored_tare_key(scene);
+  std::optional<core::Disparity> stored =
+      o.fresh_tare ? std::nullopt : load_stored_tare(scene, key, calib.width, calib.height);
+  // PNG decoding is serial per image: two at a time.
+  core::Gray8 ll, lr, tl, tr;
+  auto load_pair = [&](const fs::path& dir, core::Gray8& l, core::Gray8& r) {
+    std::optional<core::Error> err[2];
+    pool.run(2, [&](int k) {
+      try {
+        (k == 0 ? l : r) = load_image(dir / (k == 0 ? "left.png" : "right.png"));
+      } catch (const core::Error& e) {
+        err[k] = e;
+      }
+    });
+    for (const auto& e : err)  // the left image's error first, as a serial load would
+      if (e) throw *e;
+  };
+  load_pair(scene / "load", ll, lr);
+  if (lr.width() != ll.width() || lr.height() != ll.height())
+    throw core::Error(core::ErrorCode::kSizeMismatch, "the load images of the scene differ in size");
+  if (!stored) {
+    load_pair(scene / "tare", tl, tr);
+    for (const core::Gray8* g : {&tr, &ll, &lr})
+      if (g->width() != tl.width() || g->height() != tl.height())
+        throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
+  }
   timing["load"] = ms(t0);
 
   t0 = Clock::now();
-  measurer.set_tare(tl, tr);
+  const char* tare_source = "reused";
+  if (stored) {
+    measurer.set_tare_map(std::move(*stored));
+  } else {
+    measurer.set_tare(tl, tr);
+    tare_source = store_tare(scene, key, measurer.tare()) ? "matched, stored" : "matched";
+  }
   timing["tare"] = ms(t0);
   t0 = Clock::now();
   const Measurement meas = measurer.measure(ll, lr, material);
   for (const auto& [k, v] : meas.times) timing[k] = v;
+  for (const auto& [k, v] : meas.load_match.times) timing["disparity." + k] = v;
   for (const auto& [k, v] : meas.volume.times) timing["measure." + k] = v;
   const core::MeasureResult& m = meas.volume;
   const core::MatcherParams& mp = measurer.matcher_params();
@@ -147,6 +180,7 @@ int run(const Options& o) {
   j["region_touches_border"] = m.region_touches_border;
   j["threshold_m"] = {m.threshold_low_m, m.threshold_high_m};
   j["disparity_range"] = {mp.min_disp, mp.max_disp};
+  j["tare"] = tare_source;
   j["timing_ms"] = timing;
   if (o.json) {
     std::cout << j.dump(1) << "\n";
@@ -167,6 +201,7 @@ void add_measure_command(CLI::App& app, int& exit_code) {
   c->add_flag("--json", o->json, "one JSON object");
   c->add_option("--save-debug", o->save_debug, "write rectified images and disparity maps to DIR");
   c->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
+  c->add_flag("--fresh-tare", o->fresh_tare, "match the tare pair even if its stored map is current");
   c->callback([o, &exit_code] {
     try {
       exit_code = run(*o);

@@ -16,8 +16,7 @@ Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex, con
     : calib_(calib), set_(s), mp_(s.matcher), meas_(s.measure), ex_(ex) {
   meas_.view_fraction = (s.roi[2] - s.roi[0]) * (s.roi[3] - s.roi[1]);
   rect_ = core::rectify(calib_);
-  map_l_ = core::make_remap(calib_, rect_, 0);
-  map_r_ = core::make_remap(calib_, rect_, 1);
+  ex_.run(2, [&](int k) { (k == 0 ? map_l_ : map_r_) = core::make_remap(calib_, rect_, k); });
   const double fb = rect_.f * rect_.baseline;
   mp_.min_disp = static_cast<int>(std::floor(fb / set_.max_distance_m));
   mp_.max_disp = std::min({static_cast<int>(std::ceil(fb / set_.min_distance_m)), rect_.width / 2, 1023});
@@ -28,9 +27,17 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
                                     core::MatchResult* keep) {
   if (l.width() != r.width() || l.height() != r.height())
     throw core::Error(core::ErrorCode::kSizeMismatch, "left and right frames differ in size");
-  core::Gray8 out_l, out_r;
-  core::Gray8 a = core::remap(l, map_l_, &out_l), b = core::remap(r, map_r_, &out_r);
+  auto t0 = Clock::now();
+  core::Gray8 out_l, out_r, a, b;
+  ex_.run(2, [&](int k) {
+    if (k == 0)
+      a = core::remap(l, map_l_, &out_l);
+    else
+      b = core::remap(r, map_r_, &out_r);
+  });
+  const double t_remap = ms(t0);
   core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
+  m.times.insert(m.times.begin(), {"rectify", t_remap});
   core::mask_unseen(m.disp, out_l, out_r, set_.border_px);
   mask_outside_roi(m.disp);
   core::Disparity d = std::move(m.disp);
@@ -119,7 +126,7 @@ Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const 
   const core::Disparity d = disparity(l, r, &m.rect_left, &m.rect_right, &m.load_match);
   m.times.emplace_back("disparity", ms(t0));
   t0 = Clock::now();
-  m.volume = core::measure_volume(rect_, tare_, d, meas_);
+  m.volume = core::measure_volume(rect_, tare_, d, meas_, &ex_);
   m.times.emplace_back("measure", ms(t0));
   m.material = material;
   m.mass = core::mass_of(m.volume.volume_m3, material, nullptr);

@@ -1,5 +1,7 @@
 #include "thread_pool.hpp"
 
+#include <utility>
+
 namespace sw::app {
 
 ThreadPool::ThreadPool(int threads) {
@@ -27,18 +29,39 @@ void ThreadPool::run(int n, const std::function<void(int)>& task) {
   next_ = 0;
   count_ = n;
   running_ = 0;
+  error_ = nullptr;
+  error_index_ = n;
   wake_.notify_all();
   // The caller works too.
   while (next_ < count_) {
     const int i = next_++;
     ++running_;
     lk.unlock();
-    task(i);
+    std::exception_ptr e = run_one(task, i);
     lk.lock();
+    keep_error(e, i);
     --running_;
   }
   done_.wait(lk, [this] { return next_ >= count_ && running_ == 0; });
   task_ = nullptr;
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+std::exception_ptr ThreadPool::run_one(const std::function<void(int)>& task, int i) {
+  try {
+    task(i);
+  } catch (...) {
+    return std::current_exception();
+  }
+  return nullptr;
+}
+
+void ThreadPool::keep_error(std::exception_ptr e, int i) {
+  // the lowest task's error, as a serial run would have thrown first
+  if (e && i < error_index_) {
+    error_ = e;
+    error_index_ = i;
+  }
 }
 
 void ThreadPool::worker() {
@@ -50,8 +73,9 @@ void ThreadPool::worker() {
     ++running_;
     const auto* task = task_;
     lk.unlock();
-    (*task)(i);
+    std::exception_ptr e = run_one(*task, i);
     lk.lock();
+    keep_error(e, i);
     --running_;
     if (next_ >= count_ && running_ == 0) done_.notify_all();
   }

@@ -90,24 +90,45 @@ RemapTable make_remap(const StereoCalibration& c, const Rectification& r, int ca
   t.offset.resize(n);
   t.fx.resize(n);
   t.fy.resize(n);
-  for (int v = 0; v < r.height; ++v)
+  // Plain doubles rather than Eigen per pixel: the map of a 1.6 MP camera
+  // took 35 ms that way. Same operations in a fixed order on every
+  // architecture (no fused multiply-add).
+  const double k1 = cam.D(0), k2 = cam.D(1), p1 = cam.D(2), p2 = cam.D(3), k3 = cam.D(4);
+  const double fx = cam.K(0, 0), skew = cam.K(0, 1), cx = cam.K(0, 2), fy = cam.K(1, 1), cy = cam.K(1, 2);
+  for (int v = 0; v < r.height; ++v) {
+    const double yn = (v - r.cy) / r.f;
+    // ray = Rt (xn, yn, 1): the parts that do not change along the row
+    const double bx = Rt(0, 1) * yn + Rt(0, 2), by = Rt(1, 1) * yn + Rt(1, 2), bz = Rt(2, 1) * yn + Rt(2, 2);
     for (int u = 0; u < r.width; ++u) {
-      const Eigen::Vector3d ray = Rt * Eigen::Vector3d((u - r.cx) / r.f, (v - r.cy) / r.f, 1.0);
+      const double xn = (u - r.cx) / r.f;
+      const double rx = Rt(0, 0) * xn + bx, ry = Rt(1, 0) * xn + by, rz = Rt(2, 0) * xn + bz;
       const std::size_t i = static_cast<std::size_t>(v) * r.width + u;
       t.offset[i] = -1;
-      if (ray.z() <= 0) continue;
-      const Eigen::Vector2d d = distort(cam.D, {ray.x() / ray.z(), ray.y() / ray.z()});
-      const double x = cam.K(0, 0) * d.x() + cam.K(0, 1) * d.y() + cam.K(0, 2);
-      const double y = cam.K(1, 1) * d.y() + cam.K(1, 2);
+      if (rz <= 0) continue;
+      const double a = rx / rz, b = ry / rz;
+      const double r2 = a * a + b * b;
+      const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+      const double dx = a * radial + 2 * p1 * a * b + p2 * (r2 + 2 * a * a);
+      const double dy = b * radial + p1 * (r2 + 2 * b * b) + 2 * p2 * a * b;
+      const double x = fx * dx + skew * dy + cx;
+      const double y = fy * dy + cy;
       // 1/256-pixel fixed point: the map is made once, so its rounding is
       // the only place floating point touches the per-frame path.
-      const long xi = std::lround(x * 256.0), yi = std::lround(y * 256.0);
+      // (round half up, inline: std::lround and std::floor are library
+      // calls on baseline x86-64)
+      auto round_half_up = [](double w) {
+        long q = static_cast<long>(w);
+        if (static_cast<double>(q) > w) --q;  // truncation went up: floor
+        return q;
+      };
+      const long xi = round_half_up(x * 256.0 + 0.5), yi = round_half_up(y * 256.0 + 0.5);
       const long x0 = xi >> 8, y0 = yi >> 8;
       if (x0 < 0 || y0 < 0 || x0 >= c.width - 1 || y0 >= c.height - 1) continue;
       t.offset[i] = static_cast<std::int32_t>(y0 * c.width + x0);
       t.fx[i] = static_cast<std::uint8_t>(xi & 255);
       t.fy[i] = static_cast<std::uint8_t>(yi & 255);
     }
+  }
   return t;
 }
 

@@ -19,20 +19,33 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen:
     gw = std::max(gw, q.x() / cell + 1);
     gh = std::max(gh, q.y() / cell + 1);
   }
-  std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(gw) * gh);
-  for (std::size_t q = 0; q < n; ++q)
-    grid[static_cast<std::size_t>(pixel[q].y() / cell) * gw + pixel[q].x() / cell].push_back(static_cast<std::uint32_t>(q));
+  // Point indices by cell (ascending within a cell), in one flat array.
+  const std::size_t cells = static_cast<std::size_t>(gw) * gh;
+  auto cell_of = [&](std::size_t q) { return static_cast<std::size_t>(pixel[q].y() / cell) * gw + pixel[q].x() / cell; };
+  std::vector<std::uint32_t> first(cells + 1, 0), members(n);
+  for (std::size_t q = 0; q < n; ++q) ++first[cell_of(q) + 1];
+  for (std::size_t c = 0; c < cells; ++c) first[c + 1] += first[c];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t q = 0; q < n; ++q) members[fill[cell_of(q)]++] = static_cast<std::uint32_t>(q);
+  }
   std::mt19937 rng(p.seed);  // std::mt19937 is specified bit for bit: same planes on every platform
   const std::size_t stride = 1 + n / 20000;  // score on at most ~20k points
-  std::size_t scored = 0;
-  for (std::size_t q = 0; q < n; q += stride) ++scored;
+  // The scored points as separate coordinate arrays, so the count vectorises.
+  std::vector<double> sx, sy, sz;
+  for (std::size_t q = 0; q < n; q += stride) {
+    sx.push_back(pts[q].x());
+    sy.push_back(pts[q].y());
+    sz.push_back(pts[q].z());
+  }
+  const std::size_t scored = sx.size();
   std::size_t best = 0;
   Plane3 cand, best_plane;
   for (int it = 0; it < p.iterations; ++it) {
     const std::size_t i = rng() % n;
-    const auto& g = grid[static_cast<std::size_t>(pixel[i].y() / cell) * gw + pixel[i].x() / cell];
-    if (g.size() < 3) continue;
-    const std::size_t j = g[rng() % g.size()], k = g[rng() % g.size()];
+    const std::size_t c = cell_of(i), g0 = first[c], gn = first[c + 1] - g0;
+    if (gn < 3) continue;
+    const std::size_t j = members[g0 + rng() % gn], k = members[g0 + rng() % gn];
     Eigen::Vector3d nn = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
     if (nn.norm() < 1e-12) continue;
     nn.normalize();
@@ -41,7 +54,8 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen:
     cand.n = nn;
     cand.c = nn.dot(pts[i]);
     std::size_t count = 0;
-    for (std::size_t q = 0; q < n; q += stride) count += std::fabs(cand.height_of(pts[q])) < p.inlier_m ? 1 : 0;
+    const double nx = nn.x(), ny = nn.y(), nz = nn.z(), c0 = cand.c;
+    for (std::size_t q = 0; q < scored; ++q) count += std::fabs(nx * sx[q] + ny * sy[q] + nz * sz[q] - c0) < p.inlier_m ? 1 : 0;
     if (count > best) {
       best = count;
       best_plane = cand;

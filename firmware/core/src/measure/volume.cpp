@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 #include "sw/core/image/error.hpp"
@@ -132,7 +134,9 @@ void fill_invalid(Plane<float>& map) {
 }
 
 MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, const Disparity& load,
-                             const MeasureParams& p) {
+                             const MeasureParams& p, Executor* executor) {
+  SerialExecutor serial;
+  Executor& ex = executor ? *executor : serial;
   const int W = load.width(), H = load.height();
   const bool has_tare = !tare.empty();
   if (has_tare && (tare.width() != W || tare.height() != H))
@@ -141,8 +145,13 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   auto ray = [&](int x, int y) { return Eigen::Vector3d((x - rect.cx) / f, (y - rect.cy) / f, 1.0); };
 
   MeasureResult r;
-  Plane<float> z_load = depth_from(load, fb);
-  Plane<float> z_ref = has_tare ? depth_from(tare, fb) : Plane<float>(W, H);
+  Plane<float> z_load, z_ref;
+  ex.run(2, [&](int k) {
+    if (k == 0)
+      z_load = depth_from(load, fb);
+    else
+      z_ref = has_tare ? depth_from(tare, fb) : Plane<float>(W, H);
+  });
 
   auto t0 = std::chrono::steady_clock::now();
   // Reference plane: from the tare, or from the floor around the material.
@@ -164,14 +173,19 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       throw Error(ErrorCode::kNoTexture, std::string("too little of the ") + (has_tare ? "tare" : "load") +
                                              " view has a disparity (" + std::to_string(100.0 * valid / seen) +
                                              " %): textureless, dark or out of range");
-    if (!fit_plane(pts, pix, p.plane, r.floor))
-      throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
+    // the tare's holes are filled while the plane is fitted (independent)
+    bool found = false;
+    ex.run(2, [&](int k) {
+      if (k == 0)
+        found = fit_plane(pts, pix, p.plane, r.floor);
+      else if (has_tare)
+        fill_invalid(z_ref);
+    });
+    if (!found) throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
   }
   r.camera_height_m = r.floor.distance_to_camera();
   r.tilt_deg = std::acos(std::clamp(-r.floor.n.z(), -1.0, 1.0)) * 180.0 / M_PI;
-  if (has_tare) {
-    fill_invalid(z_ref);
-  } else {
+  if (!has_tare) {
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray(x, y)));
   }
@@ -203,9 +217,12 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   // reference rather than disparities) separates floor from material; the
   // floor's own noise, measured below that threshold, sets how far the
   // region may grow, so thin material at the edges is kept (hysteresis).
-  std::vector<float> sorted = hs;
-  std::sort(sorted.begin(), sorted.end());
-  const double lo = sorted[sorted.size() / 200], hi = sorted[sorted.size() - 1 - sorted.size() / 200];
+  std::vector<float> sorted = hs;  // only the two percentiles are needed: partial orders
+  const std::size_t k_lo = sorted.size() / 200, k_hi = sorted.size() - 1 - sorted.size() / 200;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k_lo), sorted.end());
+  const double lo = sorted[k_lo];
+  std::nth_element(sorted.begin() + static_cast<std::ptrdiff_t>(k_lo), sorted.begin() + static_cast<std::ptrdiff_t>(k_hi), sorted.end());
+  const double hi = sorted[k_hi];
   const double t_otsu = otsu_threshold(hs, lo, hi);
   std::vector<float> floor_h;
   for (float h : hs)
@@ -337,6 +354,11 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   };
 
   t0 = stamp(r, "tare_grid", t0);
+  // The integral and the prism cross-check read the same inputs and write
+  // different fields: side by side.
+  double ms_integrate = 0, ms_prism = 0;
+  auto integrate = [&] {
+    const auto t_start = std::chrono::steady_clock::now();
   // Integrate, and the statistics.
   double vol = 0, area = 0, hmax = 0;
   for (int y = 0; y < H; ++y)
@@ -379,7 +401,10 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.max_height_m = hmax;
   r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
 
-  t0 = stamp(r, "integrate", t0);
+    ms_integrate = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  auto prism = [&] {
+    const auto t_start = std::chrono::steady_clock::now();
   // Cross-check: prisms over a Delaunay triangulation of the measured
   // points projected on the reference plane; triangles longer than
   // prism_max_edge x stride x GSD bridge a gap and are dropped.
@@ -410,21 +435,32 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       // relative to the bounding box.
       const double scale = 1000.0;
       cv::Subdiv2D sub(cv::Rect(-2, -2, static_cast<int>((maxx - minx) * scale) + 5, static_cast<int>((maxy - miny) * scale) + 5));
-      std::vector<cv::Point2f> cvp;
-      cvp.reserve(pts.size());
-      for (const auto& q : pts) cvp.emplace_back(static_cast<float>((q.x - minx) * scale), static_cast<float>((q.y - miny) * scale));
-      sub.insert(cvp);
+      // The triangle list gives corner coordinates; each is mapped back to
+      // its point through the exact coordinates it was inserted with (a
+      // point landing on an earlier one is that one).
+      auto key = [](float x, float y) {
+        std::uint32_t a, b;
+        std::memcpy(&a, &x, 4);
+        std::memcpy(&b, &y, 4);
+        return std::uint64_t{a} << 32 | b;
+      };
+      std::unordered_map<std::uint64_t, int> index;
+      index.reserve(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const cv::Point2f q(static_cast<float>((pts[i].x - minx) * scale), static_cast<float>((pts[i].y - miny) * scale));
+        sub.insert(q);
+        index.emplace(key(q.x, q.y), static_cast<int>(i));
+      }
       std::vector<cv::Vec6f> tris;
-      sub.getTriangleList(tris);
+      sub.getTriangleList(tris);  // only triangles inside the rectangle: none touches the virtual frame
       double pv = 0;
       for (const auto& t : tris) {
         int id[3];
         bool ok = true;
         for (int k = 0; k < 3 && ok; ++k) {
-          int edge = 0, vertex = 0;
-          const int loc = sub.locate(cv::Point2f(t[2 * k], t[2 * k + 1]), edge, vertex);
-          ok = loc == cv::Subdiv2D::PTLOC_VERTEX && vertex >= 4;
-          id[k] = vertex - 4;  // Subdiv2D's first 4 vertices are its virtual frame
+          const auto it = index.find(key(t[2 * k], t[2 * k + 1]));
+          ok = it != index.end();
+          id[k] = ok ? it->second : 0;
         }
         if (!ok) continue;
         const Pt &a = pts[static_cast<std::size_t>(id[0])], &b = pts[static_cast<std::size_t>(id[1])], &c = pts[static_cast<std::size_t>(id[2])];
@@ -436,7 +472,17 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       r.volume_prism_m3 = pv;
     }
   }
-  (void)stamp(r, "prism", t0);
+    ms_prism = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  ex.run(2, [&](int k) {
+    if (k == 0)
+      integrate();
+    else
+      prism();
+  });
+  r.times.emplace_back("integrate", ms_integrate);
+  r.times.emplace_back("prism", ms_prism);
+  (void)stamp(r, "integrate+prism", t0);
   return r;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace sw::core {
@@ -125,7 +126,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
                      StageTimes* times) {
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
-  auto lap = [&](const char* stage) {
+  auto lap = [&](const std::string& stage) {
     const auto t = Clock::now();
     if (times) times->emplace_back(stage, std::chrono::duration<double, std::milli>(t - t0).count());
     t0 = t;
@@ -230,7 +231,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
         }
       }
     });
-    lap("iteration");
+    lap("iteration" + std::to_string(it + 1));
   }
   if (iterations % 2 == 1) disp = std::move(other);
 }

@@ -17,6 +17,7 @@
 
 #include "sw/core/geometry/rectification.hpp"
 #include "sw/core/image/plane.hpp"
+#include "sw/core/util/executor.hpp"
 #include "sw/core/measure/plane_fit.hpp"
 
 namespace sw::core {
@@ -51,8 +52,11 @@ struct MeasureResult {
 // `tare` may be empty: then the reference is the plane fitted to the floor
 // visible in `load`. Throws Error(kNoTexture) when the reference cannot be
 // found or too little of the region was measured.
+// Independent stages (the two depth maps, the plane fit and the tare's hole
+// filling, the integral and the prism cross-check) run side by side on `ex`;
+// the result does not depend on it.
 [[nodiscard]] MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, const Disparity& load,
-                                           const MeasureParams& p);
+                                           const MeasureParams& p, Executor* ex = nullptr);
 
 // Marks as unknown (+inf) the disparities the rectified views cannot stand
 // behind: pixels outside the left raw frame, matches outside the right raw

@@ -1,10 +1,9 @@
 #pragma once
-// Uninitialised storage for large arrays (cost volumes, images), backed by
-// transparent huge pages where the kernel offers them: a 60 MB volume is
-// otherwise ~15000 page faults on first touch, which dominated the matcher's
-// run-to-run jitter. Only memory advice, no device: allowed in core.
-#include <sys/mman.h>
-
+// Uninitialised storage for large arrays (cost volumes, images), aligned to
+// 2 MB. It used to ask for transparent huge pages (MADV_HUGEPAGE); measured
+// on the 2-core build machine, a one-shot `measure` at 1.6 MP matched in
+// 189 ms without them and 228 ms with them (first touch of a huge page is
+// slower there), and a matcher that keeps its workspace saw no difference.
 #include <cstddef>
 #include <cstdlib>
 #include <new>
@@ -21,7 +20,6 @@ inline void* large_alloc(std::size_t bytes) {
   const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
   void* p = std::aligned_alloc(kHugePage, rounded);
   if (!p) throw std::bad_alloc();
-  (void)madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure is harmless
   return p;
 }
 
