@@ -29,4 +29,6 @@ target_link_libraries(sw_core
   PRIVATE PkgConfig::HWY PNG::PNG sw_warnings)
 # Every attainable target, EMU128 included, so the tests can hold each
 # compiled kernel against its scalar twin on every path a CPU might take.
-target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE)
+# AVX3_DL (Ice Lake and later: native 16/32-bit popcount for the census
+# cost) is opt-in in Highway 1.0.3.
+target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL)

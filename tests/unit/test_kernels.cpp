@@ -112,6 +112,32 @@ TEST(Kernels, RightMinMatchesScalar) {
     });
   }
 }
+
+// The fused kernel of a whole window against the two scalar twins in order.
+TEST(Kernels, SelectFull16MatchesRightMinThenSelectWinner) {
+  Rng r;
+  for (int trial = 0; trial < 1000; ++trial) {
+    std::vector<std::uint16_t> a(kChunk), b(kChunk), best0(kChunk), disp0(kChunk);
+    const int spread = trial % 2 ? 6 : 30000;
+    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, 2 * spread));
+    for (auto& v : disp0) v = static_cast<std::uint16_t>(r.uniform(0, 4000));
+    const int lo = r.uniform(0, 3000);
+    auto best_ref = best0, disp_ref = disp0;
+    right_min_scalar(a.data(), b.data(), kChunk, 0, kChunk, lo, best_ref.data(), disp_ref.data());
+    const Winner ref = select_winner_scalar(a.data(), b.data(), kChunk, 0, kChunk);
+    for_each_target([&] {
+      auto best = best0, disp = disp0;
+      const Winner got = select_full16(a.data(), b.data(), lo, best.data(), disp.data());
+      ASSERT_EQ(got.best, ref.best);
+      ASSERT_EQ(got.index, ref.index);
+      ASSERT_EQ(got.second, ref.second);
+      ASSERT_EQ(best, best_ref);
+      ASSERT_EQ(disp, disp_ref);
+    });
+  }
+}
 }  // namespace
 }  // namespace sw::core::kern
 

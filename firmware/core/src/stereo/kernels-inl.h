@@ -158,6 +158,36 @@ HWY_INLINE void RightMin(const std::uint16_t* a, const std::uint16_t* b, int w, 
   }
 }
 
+// RightMin, then SelectWinner, of a whole 16-lane window (every lane a
+// candidate) from one load of the sums: the common case of the slot sweep.
+// Same results as the two kernels with w = 16, begin = 0, end = 16.
+HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best,
+                               std::uint16_t* disp) {
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+  if constexpr (hn::MaxLanes(D16()) >= static_cast<std::size_t>(kChunk)) {
+    const D16 d;
+    const DI16 di;
+    const auto s = hn::Add(hn::LoadU(d, a), hn::LoadU(d, b));
+    const auto old = hn::LoadU(d, best);
+    const auto m = hn::Min(s, old);
+    const auto better = hn::Not(hn::Eq(m, old));
+    hn::StoreU(m, d, best);
+    hn::StoreU(hn::IfThenElse(better, hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo))), hn::LoadU(d, disp)), d,
+               disp);
+    Winner r{MinLane(d, s), -1, kInf};
+    if (r.best == kInf) return r;
+    r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
+    const auto idx = hn::Load(di, kLaneIndex);
+    const auto near = hn::And(hn::Gt(idx, hn::Set(di, static_cast<std::int16_t>(r.index - 2))),
+                              hn::Lt(idx, hn::Set(di, static_cast<std::int16_t>(r.index + 2))));
+    r.second = MinLane(d, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), s));
+    return r;
+  }
+#endif
+  RightMin(a, b, kChunk, 0, kChunk, lo, best, disp);
+  return SelectWinner(a, b, kChunk, 0, kChunk);
+}
+
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 

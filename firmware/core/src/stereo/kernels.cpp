@@ -30,6 +30,7 @@ HWY_EXPORT(CostWindow);
 HWY_EXPORT(SelectWinner);
 HWY_EXPORT(RightMin);
 HWY_EXPORT(PixelPathsN);
+HWY_EXPORT(SelectFull16);
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
@@ -46,6 +47,9 @@ Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int 
 void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
                std::uint16_t* disp) {
   HWY_DYNAMIC_DISPATCH(RightMin)(a, b, w, begin, end, lo, best, disp);
+}
+Winner select_full16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  return HWY_DYNAMIC_DISPATCH(SelectFull16)(a, b, lo, best, disp);
 }
 }  // namespace sw::core::kern
 #endif

@@ -79,4 +79,9 @@ void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin,
 void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
                       std::uint16_t* best, std::uint16_t* disp);
 
+// right_min, then select_winner, on a whole window of kChunk lanes
+// (w = kChunk, begin = 0, end = kChunk): the slot sweep's common case in one
+// kernel. Its twin is the two scalar kernels in that order.
+Winner select_full16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best, std::uint16_t* disp);
+
 }  // namespace sw::core::kern

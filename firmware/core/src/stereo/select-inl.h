@@ -48,9 +48,8 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, 
     const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
     kern::Winner wn;
     if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
-      // the common case, with the window's bounds known to the compiler
-      kn::RightMin(sa, sb, kern::kChunk, 0, kern::kChunk, lo, best_r.data() + j0, disp_r.data() + j0);
-      wn = kn::SelectWinner(sa, sb, kern::kChunk, 0, kern::kChunk);
+      // the common case: one load of the sums for both views
+      wn = kn::SelectFull16(sa, sb, lo, best_r.data() + j0, disp_r.data() + j0);
     } else {
       kn::RightMin(sa, sb, w, bg, en, lo, best_r.data() + j0, disp_r.data() + j0);
       wn = kn::SelectWinner(sa, sb, w, bg, en);

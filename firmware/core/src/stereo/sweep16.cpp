@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "sgm_internal.hpp"
@@ -110,7 +111,47 @@ void SweepRows(const SweepContext& c, int dir) {
       // the horizontal path's predecessor is in the current row
       pred_rows[k] = k == 0 ? out_rows[k] : &rows[static_cast<std::size_t>(2 * k + (parity ^ 1))];
     }
+    // Per-row bases, so the unrolled interior loop below reloads nothing.
+    std::uint16_t* out_base[kPaths];
+    std::uint16_t* out_min[kPaths];
+    const std::uint16_t* pred_base[kPaths];
+    const std::uint16_t* pred_min[kPaths];
+    for (int k = 0; k < kPaths; ++k) {
+      out_base[k] = out_rows[k]->values(0);
+      out_min[k] = out_rows[k]->min.data();
+      pred_base[k] = pred_rows[k]->values(0);
+      pred_min[k] = pred_rows[k]->min.data();
+    }
+    const std::uint16_t* p2_table = c.p2_of_gradient.data();
     for (int x = x0; x != x1; x += dir) {
+      // Interior pixels (every predecessor inside the image): the paths are
+      // set up by compile-time unrolled code; the borders take the loop.
+      if (has_prev_row && x > 0 && x < W - 1) {
+        const int lo = lo_row[x];
+        const std::uint16_t* prev[kPaths];
+        std::uint16_t minq[kPaths], p2[kPaths], mins[kPaths];
+        std::uint16_t* out[kPaths];
+        [&]<int... K>(std::integer_sequence<int, K...>) {
+          ((void)[&] {
+            constexpr bool row_path = K != 0;
+            constexpr Step st = kPaths == 4 ? kForward8[K] : kForward4[K < 2 ? K : 0];
+            const int px = x + dir * st.dx;
+            const int shift = lo - (row_path ? lo_prev[px] : lo_row[px]);
+            const std::uint16_t* lq = pred_base[K] + static_cast<std::size_t>(SlotRow::kSlot) * static_cast<std::size_t>(px);
+            prev[K] = static_cast<unsigned>(shift + kChunk - 1) <= 2u * (kChunk - 1)
+                          ? lq + shift
+                          : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(K) * 3 * kChunk);
+            minq[K] = pred_min[K][px];
+            const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
+            p2[K] = p2_table[g < 0 ? -g : g];
+            out[K] = out_base[K] + static_cast<std::size_t>(SlotRow::kSlot) * static_cast<std::size_t>(x);
+          }(), ...);
+        }(std::make_integer_sequence<int, kPaths>());
+        kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kChunk, prev, minq, p2, p1, kChunk, out,
+                               mins, sum_row + static_cast<std::size_t>(x) * kChunk);
+        for (int k = 0; k < kPaths; ++k) out_min[k][x] = mins[k];
+        continue;
+      }
       const int lo = lo_row[x];
       const std::uint16_t* prev[kPaths];
       std::uint16_t minq[kPaths], p2[kPaths], mins[kPaths];
