@@ -21,7 +21,7 @@
 #include <hwy/highway.h>
 
 #include "stereo/kernels-inl.h"
-#include "stereo/select-inl.h"
+#include "stereo/row_steps-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
@@ -35,11 +35,7 @@ void Sweep(const SweepContext& c, int dir) {
   const int npaths = eight ? 4 : 2;
   const Step* steps = eight ? kForward8.data() : kForward4.data();
   const auto p1 = static_cast<std::uint16_t>(c.p->p1);
-  const int words = c.cl->words;
 
-  // Right census codes of one row, reversed: rrev[j] = right(W-1-j), so the
-  // codes of disparities lo, lo+1, ... of pixel x are consecutive from
-  // j = W-1-x+lo. Past the image (x - d < 0) the lanes are invalid anyway.
   const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + maxw + 2 * kern::kChunk;
   std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
   std::size_t max_row = 0;
@@ -60,23 +56,7 @@ void Sweep(const SweepContext& c, int dir) {
   const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
   for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
     const std::size_t row0 = win.offset[win.index(0, y)];
-    const std::uint32_t* cr0 = c.cr->w[0].row(y);
-    const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
-    for (int x = 0; x < W; ++x) {
-      rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
-      if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
-    }
-    const std::uint32_t* cl0 = c.cl->w[0].row(y);
-    const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = win.index(x, y);
-      const int lo = win.lo[i], w = win.w(i);
-      int b, e;
-      valid_lanes(win, x, lo, w, b, e);
-      const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
-      kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e,
-                     cost.data() + (win.offset[i] - row0));
-    }
+    RowCosts(c, y, rrev0, rrev1, cost.data());
     for (int k = 0; k < npaths; ++k) rows[static_cast<std::size_t>(2 * k + parity)].start(win, y);
     const std::uint8_t* img = c.left->row(y);
     const bool has_prev_row = y != y0;

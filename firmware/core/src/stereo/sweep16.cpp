@@ -20,7 +20,7 @@
 #include <hwy/highway.h>
 
 #include "stereo/kernels-inl.h"
-#include "stereo/select-inl.h"
+#include "stereo/row_steps-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
@@ -58,10 +58,8 @@ void SweepRows(const SweepContext& c, int dir) {
   const int W = win.width, H = win.height;
   const Step* steps = kPaths == 4 ? kForward8.data() : kForward4.data();
   const auto p1 = static_cast<std::uint16_t>(c.p->p1);
-  const int words = c.cl->words;
   const std::size_t row_len = static_cast<std::size_t>(W) * kChunk;
 
-  // Right census codes of a row, reversed (see sgm.cpp).
   const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + 3 * kChunk;
   std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
   std::vector<std::uint16_t> cost(row_len + kChunk), sums(row_len + kChunk);
@@ -82,23 +80,8 @@ void SweepRows(const SweepContext& c, int dir) {
     const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
     std::uint16_t* sum_row = first ? c.volume + row0 : sums.data();
 
-    const std::uint32_t* cr0 = c.cr->w[0].row(y);
-    const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
-    for (int x = 0; x < W; ++x) {
-      rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
-      if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
-    }
-    const std::uint32_t* cl0 = c.cl->w[0].row(y);
-    const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
+    RowCosts(c, y, rrev0, rrev1, cost.data());
     const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
-    for (int x = 0; x < W; ++x) {
-      const int lo = lo_row[x];
-      int b, e;
-      valid_lanes(win, x, lo, kChunk, b, e);
-      const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
-      kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, kChunk, b, e,
-                     cost.data() + static_cast<std::size_t>(x) * kChunk);
-    }
 
     const std::uint8_t* img = c.left->row(y);
     const bool has_prev_row = y != y0;

@@ -1,10 +1,11 @@
-// Per-target selection of one row's winners (Highway "-inl.h" idiom), shared
-// by the general sweep (sgm.cpp) and the 16-lane sweep (sweep16.cpp).
-#if defined(SW_STEREO_SELECT_INL_H_) == defined(HWY_TARGET_TOGGLE)
-#ifdef SW_STEREO_SELECT_INL_H_
-#undef SW_STEREO_SELECT_INL_H_
+// The per-row steps both sweeps share (Highway "-inl.h" idiom): the matching
+// costs of a row's windows, and the selection of a row's winners. Used by
+// the general sweep (sgm.cpp) and the slot sweep (sweep16.cpp).
+#if defined(SW_STEREO_ROW_STEPS_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef SW_STEREO_ROW_STEPS_INL_H_
+#undef SW_STEREO_ROW_STEPS_INL_H_
 #else
-#define SW_STEREO_SELECT_INL_H_
+#define SW_STEREO_ROW_STEPS_INL_H_
 #endif
 
 #include <cmath>
@@ -21,6 +22,36 @@
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
 namespace kn = sw::core::kern::HWY_NAMESPACE;
+
+// The matching costs of row y's windows into `cost` (laid out like the
+// volume row). rrev0/rrev1 (length >= W + max_disp + max_width + 2 chunks)
+// receive the right census codes of the row reversed, rrev[j] =
+// right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
+// consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
+// invalid anyway.
+HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                         std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width, words = c.cl->words;
+  const std::uint32_t* cr0 = c.cr->w[0].row(y);
+  const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
+  for (int x = 0; x < W; ++x) {
+    rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
+    if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
+  }
+  const std::uint32_t* cl0 = c.cl->w[0].row(y);
+  const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
+  const std::size_t row0 = win.offset[win.index(0, y)];
+  for (int x = 0; x < W; ++x) {
+    const std::size_t i = win.index(x, y);
+    const int lo = win.lo[i], w = win.w(i);
+    int b, e;
+    valid_lanes(win, x, lo, w, b, e);
+    const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
+    kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e,
+                   cost + (win.offset[i] - row0));
+  }
+}
 
 // Winners of row y from the sums a (first sweep) + b (second), the
 // right-view winners from the same sums, and the left-right check.
@@ -74,4 +105,4 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, 
 }  // namespace sw::core::detail::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
-#endif  // SW_STEREO_SELECT_INL_H_
+#endif  // SW_STEREO_ROW_STEPS_INL_H_
