@@ -256,18 +256,13 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       if (l > 0 && keep[static_cast<std::size_t>(l)] && stats.at<int>(l, cv::CC_STAT_AREA) >= p.min_region_px)
         region.at<std::uint8_t>(y, x) = 255;
     }
-  {  // close enclosed holes (invalid pixels and dips inside the material)
-    cv::Mat inv = 255 - region, hl, hs2, hc;
-    const int nh = cv::connectedComponentsWithStats(inv, hl, hs2, hc, 4, CV_32S);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const int l = hl.at<int>(y, x);
-        if (l <= 0) continue;
-        const int bx = hs2.at<int>(l, cv::CC_STAT_LEFT), by = hs2.at<int>(l, cv::CC_STAT_TOP);
-        const int bw = hs2.at<int>(l, cv::CC_STAT_WIDTH), bh = hs2.at<int>(l, cv::CC_STAT_HEIGHT);
-        if (bx > 0 && by > 0 && bx + bw < W && by + bh < H) region.at<std::uint8_t>(y, x) = 255;
-      }
-    (void)nh;
+  {  // close enclosed holes (invalid pixels and dips inside the material):
+     // what a flood from a frame around the image cannot reach (4-connected)
+    cv::Mat outside(H + 2, W + 2, CV_8U, cv::Scalar(255));
+    cv::Mat inner = outside(cv::Rect(1, 1, W, H));
+    cv::bitwise_not(region, inner);
+    cv::floodFill(outside, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+    region.setTo(255, inner);  // 255 left in `inner`: enclosed, not reached
   }
   cv::Mat core_region = region.clone();
   if (p.margin_px > 0)
