@@ -68,8 +68,8 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     const int lo = p.min_disp >> l;
     const int hi = (p.max_disp + (1 << l) - 1) >> l;
     t0 = Clock::now();
-    const DisparityWindows win = l == levels - 1 ? full_range_windows(W, H, lo, hi)
-                                                 : windows_from_coarse(coarse, W, H, lo, hi, p.windows);
+    const DisparityWindows win = l == levels - 1 ? full_range_windows(W, H, lo, hi, &ex)
+                                                 : windows_from_coarse(coarse, W, H, lo, hi, p.windows, &ex);
     const std::string tag = "L" + std::to_string(l) + ".";
     r.times.emplace_back(tag + "windows", ms_since(t0));
     r.levels.push_back({W, H, lo, hi, win.total(), static_cast<double>(win.total()) / (static_cast<double>(W) * H)});

@@ -13,18 +13,39 @@ constexpr int kChunk = kern::kChunk;
 
 int chunks_for(int span) { return std::max(1, (span + kChunk - 1) / kChunk); }
 
-void finish_offsets(DisparityWindows& w) {
-  const std::size_t n = static_cast<std::size_t>(w.width) * w.height;
+// Prefix sums of the widths, by rows: each row's total, then the rows'
+// starts, then each row's offsets (integers: the same on any executor).
+void finish_offsets(DisparityWindows& w, Executor& ex) {
+  const int W = w.width, H = w.height;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
   w.offset.resize(n + 1);
-  std::uint32_t acc = 0;
-  int widest = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    w.offset[i] = acc;
-    acc += static_cast<std::uint32_t>(w.w(i));
-    widest = std::max(widest, w.w(i));
-  }
-  w.offset[n] = acc;
-  w.max_width = widest;
+  std::vector<std::uint32_t> row_total(static_cast<std::size_t>(H));
+  std::vector<int> row_widest(static_cast<std::size_t>(H));
+  parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      std::uint32_t acc = 0;
+      int widest = 0;
+      for (std::size_t i = w.index(0, y), e = i + static_cast<std::size_t>(W); i < e; ++i) {
+        acc += static_cast<std::uint32_t>(w.w(i));
+        widest = std::max(widest, w.w(i));
+      }
+      row_total[static_cast<std::size_t>(y)] = acc;
+      row_widest[static_cast<std::size_t>(y)] = widest;
+    }
+  });
+  std::vector<std::uint32_t> row_start(static_cast<std::size_t>(H) + 1, 0);
+  for (int y = 0; y < H; ++y) row_start[static_cast<std::size_t>(y) + 1] = row_start[static_cast<std::size_t>(y)] + row_total[static_cast<std::size_t>(y)];
+  parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      std::uint32_t acc = row_start[static_cast<std::size_t>(y)];
+      for (std::size_t i = w.index(0, y), e = i + static_cast<std::size_t>(W); i < e; ++i) {
+        w.offset[i] = acc;
+        acc += static_cast<std::uint32_t>(w.w(i));
+      }
+    }
+  });
+  w.offset[n] = row_start[static_cast<std::size_t>(H)];
+  w.max_width = H > 0 ? *std::max_element(row_widest.begin(), row_widest.end()) : 0;
 }
 
 DisparityWindows sized(int width, int height, int min_disp, int max_disp) {
@@ -41,17 +62,22 @@ DisparityWindows sized(int width, int height, int min_disp, int max_disp) {
 
 }  // namespace
 
-DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp) {
+DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp, Executor* executor) {
+  SerialExecutor serial;
+  Executor& ex = executor ? *executor : serial;
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const std::size_t n = w.lo.size();
   w.lo.assign(n, static_cast<std::int16_t>(min_disp));
   w.chunks.assign(n, static_cast<std::uint8_t>(chunks_for(max_disp - min_disp + 1)));
-  finish_offsets(w);
+  finish_offsets(w, ex);
   return w;
 }
 
 DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp, int max_disp,
-                                     const WindowParams& p) {
+                                     const WindowParams& p, Executor* executor) {
+  SerialExecutor serial;
+  Executor& ex = executor ? *executor : serial;
+  const int parts = ex.concurrency();
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const int cw = coarse.width(), ch = coarse.height();
   const int full_span = max_disp - min_disp + 1;
@@ -66,9 +92,9 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   const int r = p.neighbourhood;
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
   std::vector<float> lo_h(n_c), hi_h(n_c);
-  {
+  parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
     std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * r), inf), mx_pad(mn_pad.size(), -inf);
-    for (int y = 0; y < ch; ++y) {
+    for (int y = ya; y < yb; ++y) {
       const float* row = coarse.row(y);
       for (int x = 0; x < cw; ++x) {
         mn_pad[static_cast<std::size_t>(x + r)] = row[x];
@@ -87,9 +113,10 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
         }
       }
     }
-  }
+  });
   std::vector<float> lo_n(n_c, inf), hi_n(n_c, -inf);
-  for (int y = 0; y < ch; ++y) {
+  parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
+  for (int y = ya; y < yb; ++y) {
     float* lo_r = lo_n.data() + static_cast<std::size_t>(y) * cw;
     float* hi_r = hi_n.data() + static_cast<std::size_t>(y) * cw;
     for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
@@ -101,6 +128,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
       }
     }
   }
+  });
   // Pixels without a valid neighbour look wider for something to centre
   // on; few do, so that neighbourhood is scanned only for them.
   const int rw = p.neighbourhood * 4 + 2;
@@ -121,7 +149,8 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   // parent, then give it to the (up to) four children.
   std::vector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);
   std::vector<std::uint8_t> ch_c(lo_c.size());
-  for (int cy = 0; cy < ch; ++cy)
+  parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
+  for (int cy = ya; cy < yb; ++cy)
     for (int cx = 0; cx < cw; ++cx) {
       const std::size_t ci = static_cast<std::size_t>(cy) * cw + cx;
       int lo, span;
@@ -152,7 +181,9 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
       lo_c[ci] = static_cast<std::int16_t>(std::clamp(lo, min_disp, std::max(min_disp, max_disp + 1 - c * kChunk)));
       ch_c[ci] = static_cast<std::uint8_t>(c);
     }
-  for (int y = 0; y < height; ++y) {
+  });
+  parallel_ranges(ex, height, parts, [&](int ya, int yb) {
+  for (int y = ya; y < yb; ++y) {
     const std::size_t crow = static_cast<std::size_t>(std::min(y / 2, ch - 1)) * cw;
     for (int x = 0; x < width; ++x) {
       const std::size_t ci = crow + static_cast<std::size_t>(std::min(x / 2, cw - 1));
@@ -161,7 +192,8 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
       w.chunks[i] = ch_c[ci];
     }
   }
-  finish_offsets(w);
+  });
+  finish_offsets(w, ex);
   return w;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sw/core/image/plane.hpp"
+#include "sw/core/util/executor.hpp"
 
 namespace sw::core {
 
@@ -33,7 +34,10 @@ struct WindowParams {
 };
 
 // Every pixel gets [min_disp, max_disp] (rounded up to whole chunks).
-[[nodiscard]] DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp);
+// Both builders split their rows over `ex` when given one; the windows do
+// not depend on it.
+[[nodiscard]] DisparityWindows full_range_windows(int width, int height, int min_disp, int max_disp,
+                                                  Executor* ex = nullptr);
 
 // Fine-level windows from a coarse disparity map (half the size, values in
 // coarse pixels, +inf = invalid): [2*min - margin, 2*max + margin] over the
@@ -41,6 +45,6 @@ struct WindowParams {
 // search widens to max_chunks around the nearest estimates, or to the full
 // range if that fits.
 [[nodiscard]] DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int height, int min_disp,
-                                                   int max_disp, const WindowParams& p);
+                                                   int max_disp, const WindowParams& p, Executor* ex = nullptr);
 
 }  // namespace sw::core
