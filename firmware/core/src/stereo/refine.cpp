@@ -1,6 +1,7 @@
 #include "sw/core/stereo/refine.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -28,22 +29,31 @@ struct FloatImage {
 };
 
 FloatImage normalised(const Gray8& img) {
+  // Sums from the histogram: integers, exact in double, so the same mean
+  // and deviation as summing the pixels; then one value per grey level.
+  std::array<std::uint64_t, 256> hist{};
+  for (int y = 0; y < img.height(); ++y) {
+    const std::uint8_t* r = img.row(y);
+    for (int x = 0; x < img.width(); ++x) ++hist[r[x]];
+  }
   double s = 0, ss = 0;
-  for (int y = 0; y < img.height(); ++y)
-    for (int x = 0; x < img.width(); ++x) {
-      s += img.at(x, y);
-      ss += double{img.at(x, y)} * img.at(x, y);
-    }
+  for (int g = 0; g < 256; ++g) {
+    s += static_cast<double>(hist[static_cast<std::size_t>(g)]) * g;
+    ss += static_cast<double>(hist[static_cast<std::size_t>(g)]) * g * g;
+  }
   const double n = static_cast<double>(img.width()) * img.height();
   const double mean = s / n;
   const double sd = std::sqrt(std::max(1e-6, ss / n - mean * mean));
+  std::array<float, 256> value{};
+  for (int g = 0; g < 256; ++g) value[static_cast<std::size_t>(g)] = static_cast<float>((g - mean) / sd);
   FloatImage f;
   f.w = img.width();
   f.h = img.height();
-  f.v.assign(static_cast<std::size_t>(f.w + 4) * f.h, 0.0f);
+  f.v.resize(static_cast<std::size_t>(f.w + 4) * f.h);
   for (int y = 0; y < f.h; ++y) {
     float* r = f.row(y);
-    for (int x = 0; x < f.w; ++x) r[x] = static_cast<float>((img.at(x, y) - mean) / sd);
+    const std::uint8_t* g = img.row(y);
+    for (int x = 0; x < f.w; ++x) r[x] = value[g[x]];
     r[-2] = r[-1] = r[0];
     r[f.w] = r[f.w + 1] = r[f.w - 1];
   }
