@@ -124,6 +124,31 @@ TEST(Matcher, BadInputGetsSpecificErrors) {
 }
 
 // Windows from a constructed coarse map, checked against the rule.
+// Parents without a valid 3x3 neighbour look in their 13x13 neighbourhood:
+// scanned one by one where few need it, filtered for all where many do. The
+// same coarse columns in a wide map (few such parents) and a narrow one
+// (many) must give the same windows there.
+TEST(Windows, WideNeighbourhoodIsTheSameScannedOrFiltered) {
+  auto coarse_of = [](int width) {
+    Disparity c(width, 10);
+    for (int y = 0; y < 10; ++y)
+      for (int x = 0; x < width; ++x)  // a blind strip 4 wide, then values of (x, y) alone
+        c.at(x, y) = x < 4 ? kInf : 5.0f + static_cast<float>((x * 37 + y * 101) % 400) / 10.0f;
+    for (int y = 0; y < 10; ++y)
+      for (int x = 16; x < width; ++x) c.at(x, y) = 30.0f;  // beyond the compared part
+    return c;
+  };
+  WindowParams wp;
+  const Disparity wide_map = coarse_of(64), narrow_map = coarse_of(16);  // 3 of 64 / 3 of 16 columns lonely
+  const DisparityWindows a = windows_from_coarse(wide_map, 128, 20, 0, 200, wp);
+  const DisparityWindows b = windows_from_coarse(narrow_map, 32, 20, 0, 200, wp);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 16; ++x) {  // parents 0..7: their 13x13 neighbourhoods lie in columns 0..13
+      EXPECT_EQ(a.lo[a.index(x, y)], b.lo[b.index(x, y)]) << x << "," << y;
+      EXPECT_EQ(a.w(a.index(x, y)), b.w(b.index(x, y))) << x << "," << y;
+    }
+}
+
 TEST(Windows, FollowTheCoarseEstimateAndWidenWhereItIsMissing) {
   Disparity coarse(8, 8);
   coarse.fill(10.0f);

@@ -74,17 +74,28 @@ double otsu_threshold(const std::vector<float>& values, double lo, double hi, in
 
 void mask_unseen(Disparity& disp, const Gray8& outside_left, const Gray8& outside_right, int border) {
   const int W = disp.width(), H = disp.height();
-  for (int y = 0; y < H; ++y)
+  for (int y = 0; y < H; ++y) {
+    float* d = disp.row(y);
+    if (y < border || y >= H - border) {
+      std::fill_n(d, W, kInf);
+      continue;
+    }
+    const std::uint8_t* ol = outside_left.row(y);
+    const std::uint8_t* orr = outside_right.row(y);
     for (int x = 0; x < W; ++x) {
-      float& d = disp.at(x, y);
-      if (x < border || y < border || x >= W - border || y >= H - border || outside_left.at(x, y)) {
-        d = kInf;
+      if (x < border || x >= W - border || ol[x]) {
+        d[x] = kInf;
         continue;
       }
-      if (!std::isfinite(d)) continue;
-      const int xr = static_cast<int>(std::floor(static_cast<float>(x) - d));
-      if (xr < border || xr + 1 >= W || outside_right.at(xr, y) || outside_right.at(xr + 1, y)) d = kInf;
+      if (!std::isfinite(d[x])) continue;
+      // floor(x - d) without the library call: truncation, one down for
+      // negatives that were not whole
+      const float u = static_cast<float>(x) - d[x];
+      int xr = static_cast<int>(u);
+      if (static_cast<float>(xr) > u) --xr;
+      if (xr < border || xr + 1 >= W || orr[xr] || orr[xr + 1]) d[x] = kInf;
     }
+  }
 }
 
 void fill_invalid(Plane<float>& map) {

@@ -130,9 +130,59 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   }
   });
   // Pixels without a valid neighbour look wider for something to centre
-  // on; few do, so that neighbourhood is scanned only for them.
+  // on. Where few do, that neighbourhood is scanned for each of them; where
+  // many do (a wide unseen strip along the left border), the separable
+  // filters give it to all at once. Both are exact: the same windows.
   const int rw = p.neighbourhood * 4 + 2;
+  std::size_t lonely = 0;
+  for (std::size_t i = 0; i < n_c; ++i) lonely += lo_n[i] == inf ? 1 : 0;
+  std::vector<float> lo_w, hi_w;
+  if (lonely > n_c / 8) {
+    lo_w.resize(n_c);
+    hi_w.resize(n_c);
+    std::vector<float> lo_wh(n_c), hi_wh(n_c);
+    parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
+      std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * rw), inf), mx_pad(mn_pad.size(), -inf);
+      for (int y = ya; y < yb; ++y) {
+        const float* row = coarse.row(y);
+        for (int x = 0; x < cw; ++x) {
+          mn_pad[static_cast<std::size_t>(x + rw)] = row[x];
+          mx_pad[static_cast<std::size_t>(x + rw)] = row[x] == inf ? -inf : row[x];
+        }
+        float* lo_r = lo_wh.data() + static_cast<std::size_t>(y) * cw;
+        float* hi_r = hi_wh.data() + static_cast<std::size_t>(y) * cw;
+        std::copy_n(mn_pad.data(), cw, lo_r);
+        std::copy_n(mx_pad.data(), cw, hi_r);
+        for (int k = 1; k <= 2 * rw; ++k)
+          for (int x = 0; x < cw; ++x) {
+            lo_r[x] = std::min(lo_r[x], mn_pad[static_cast<std::size_t>(x + k)]);
+            hi_r[x] = std::max(hi_r[x], mx_pad[static_cast<std::size_t>(x + k)]);
+          }
+      }
+    });
+    parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
+      for (int y = ya; y < yb; ++y) {
+        float* lo_r = lo_w.data() + static_cast<std::size_t>(y) * cw;
+        float* hi_r = hi_w.data() + static_cast<std::size_t>(y) * cw;
+        std::fill_n(lo_r, cw, inf);
+        std::fill_n(hi_r, cw, -inf);
+        for (int yy = std::max(0, y - rw); yy <= std::min(ch - 1, y + rw); ++yy) {
+          const float* l = lo_wh.data() + static_cast<std::size_t>(yy) * cw;
+          const float* h = hi_wh.data() + static_cast<std::size_t>(yy) * cw;
+          for (int x = 0; x < cw; ++x) {
+            lo_r[x] = std::min(lo_r[x], l[x]);
+            hi_r[x] = std::max(hi_r[x], h[x]);
+          }
+        }
+      }
+    });
+  }
   auto wide = [&](int cx, int cy, float& mn, float& mx) {
+    if (!lo_w.empty()) {
+      mn = lo_w[static_cast<std::size_t>(cy) * cw + cx];
+      mx = hi_w[static_cast<std::size_t>(cy) * cw + cx];
+      return;
+    }
     mn = inf;
     mx = -inf;
     for (int yy = std::max(0, cy - rw); yy <= std::min(ch - 1, cy + rw); ++yy) {
