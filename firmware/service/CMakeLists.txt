@@ -21,6 +21,7 @@ add_library(sw_service STATIC
   src/codec.cpp
   src/container.cpp
   src/event_log.cpp
+  src/files.cpp
   src/frame.cpp
   src/param_set.cpp
   src/param_store.cpp

@@ -8,17 +8,13 @@
 #include <sstream>
 
 #include "sw/service/event_log.hpp"
+#include "sw/service/files.hpp"
 
 namespace fs = std::filesystem;
 using namespace sw::service;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& p) { return read_file(p.string()).value_or(""); }
 fs::path fresh(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("sw-log-" + name + "-" + std::to_string(::getpid()) + ".log");
   fs::remove(p);

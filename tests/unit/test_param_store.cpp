@@ -16,6 +16,7 @@
 
 #include "sw/service/container.hpp"
 #include "sw/service/error.hpp"
+#include "sw/service/files.hpp"
 #include "sw/service/param_set.hpp"
 #include "sw/service/param_store.hpp"
 
@@ -31,12 +32,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& p) { return read_file(p.string()).value_or(""); }
 void spit(const fs::path& p, const std::string& b) { std::ofstream(p, std::ios::binary | std::ios::trunc) << b; }
 
 std::string set_bytes(const std::string& id, double density) {

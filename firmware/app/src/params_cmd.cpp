@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sw/service/files.hpp"
 #include "sw/service/error.hpp"
 #include "sw/service/param_set.hpp"
 
@@ -18,16 +19,14 @@ void add_params_command(CLI::App& app, int& exit_code) {
   CLI::App* v = p->add_subcommand("verify", "check a parameter-set file as the firmware reads it");
   v->add_option("file", *path, "parameter-set file")->required();
   v->callback([path, &exit_code] {
-    std::ifstream in(*path, std::ios::binary);
-    if (!in) {
+    const std::optional<std::string> bytes = service::read_file(*path);
+    if (!bytes) {
       std::cerr << "stereoweighd: cannot read " << *path << "\n";
       exit_code = 6;
       return;
     }
-    std::ostringstream s;
-    s << in.rdbuf();
     try {
-      const service::ParamSet set = service::ParamSet::from_container(s.str());
+      const service::ParamSet set = service::ParamSet::from_container(*bytes);
       nlohmann::json out = {{"id", set.id}, {"sha256", service::hex(set.sha256)},
                             {"schema_version", service::Schema::get().version()}, {"settings", set.settings()}};
       std::cout << out.dump() << "\n";

@@ -1,5 +1,7 @@
 #include "pictures.hpp"
 
+#include "sw/service/files.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -63,11 +65,9 @@ std::string encode_picture(const Pictures& p, int kind, const std::string& tmp_d
 std::string encode_gray_png(const core::Gray8& g, const std::string& tmp_dir) {
   const auto path = std::filesystem::path(tmp_dir) / ("picture-" + std::to_string(::getpid()) + ".png");
   core::write_png_gray(path.string(), g);
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
+  std::string bytes = service::read_file(path.string()).value_or("");
   std::filesystem::remove(path);
-  return s.str();
+  return bytes;
 }
 
 }  // namespace sw::app

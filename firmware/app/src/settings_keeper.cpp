@@ -11,6 +11,7 @@
 #include "params_apply.hpp"
 #include "sw/core/image/error.hpp"
 #include "sw/core/image/pfm.hpp"
+#include "sw/service/files.hpp"
 #include "sw/service/container.hpp"
 #include "sw/service/error.hpp"
 
@@ -21,12 +22,8 @@ using service::ParamSet;
 using service::ServiceError;
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// The file's bytes, empty when it cannot be read.
+std::string slurp(const fs::path& p) { return service::read_file(p.string()).value_or(""); }
 
 std::string changes(const ParamSet& a, const ParamSet& b) {
   std::string out;
@@ -157,20 +154,10 @@ void SettingsKeeper::collect_tares() {
 
 ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string& source) {
   std::unique_lock lk(mu_);
-  const std::string tmp = c_.data_dir + "/params/tare.new";
-  core::write_pfm(tmp, d);
-  const std::string bytes = slurp(tmp);
+  // named by its hash, written once, durably
+  const std::string bytes = core::encode_pfm(d);
   const std::string sha = service::hex(service::sha256(bytes));
-  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-  const bool synced = fd >= 0 && ::fsync(fd) == 0;
-  if (fd >= 0) ::close(fd);
-  if (!synced) throw ServiceError(Err::k_store_failed, "cannot fsync the tare");
-  fs::rename(tmp, tare_path(sha));
-  const int dfd = ::open((c_.data_dir + "/params").c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  service::durable_write(tare_path(sha), bytes);
   // A trial set that just measured a valid tare has proven itself.
   if (store_.status().state == service::SetState::kTrial) {
     store_.confirm();
@@ -250,9 +237,7 @@ void SettingsKeeper::on_good_cycle() {
 }
 
 void SettingsKeeper::write_seal(bool s) {
-  const fs::path p = fs::path(c_.data_dir) / "sealed", tmp = fs::path(c_.data_dir) / "sealed.new";
-  std::ofstream(tmp, std::ios::trunc) << (s ? "sealed\n" : "unsealed\n");
-  fs::rename(tmp, p);
+  service::durable_write((fs::path(c_.data_dir) / "sealed").string(), s ? "sealed\n" : "unsealed\n");
   sealed_ = s;
 }
 

@@ -1,5 +1,7 @@
 #include "sw/service/event_log.hpp"
 
+#include "sw/service/files.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -28,13 +30,6 @@ std::string now_iso() {
   std::snprintf(b, sizeof b, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
                 tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
   return b;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -94,7 +89,7 @@ LogCheck check_log(const std::string& text) {
 EventLog::EventLog(std::string path) : path_(std::move(path)) {}
 
 LogCheck EventLog::open() {
-  const std::string text = slurp(path_);
+  const std::string text = read_file(path_).value_or("");
   LogCheck c = check_log(text);
   seq_ = c.last_seq;
   prev_ = c.last_hash;

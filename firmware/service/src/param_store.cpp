@@ -1,5 +1,7 @@
 #include "sw/service/param_store.hpp"
 
+#include "sw/service/files.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -21,14 +23,6 @@ std::uint32_t crc(const void* p, std::size_t n) {
   return static_cast<std::uint32_t>(crc32(0L, static_cast<const Bytef*>(p), static_cast<uInt>(n)));
 }
 
-std::optional<std::string> slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 [[noreturn]] void fail(const std::string& what) {
   throw ServiceError(Err::k_store_failed, what + ": " + std::strerror(errno));
 }
@@ -45,7 +39,7 @@ std::string ParamStore::slot_path(char s) const { return dir_ + "/slot-" + s; }
 
 ParamStore::Slot ParamStore::read_slot(char s) const {
   Slot out;
-  const auto b = slurp(slot_path(s));
+  const auto b = read_file(slot_path(s));
   if (!b || b->size() < kSlotHeader || std::memcmp(b->data(), "SWSL", 4) != 0) return out;
   std::uint32_t c = 0;
   std::memcpy(&c, b->data() + 12, 4);  // little-endian hosts only (x86-64, aarch64)
@@ -62,7 +56,7 @@ ParamStore::Slot ParamStore::read_slot(char s) const {
 }
 
 std::optional<ParamStore::Pointer> ParamStore::read_pointer() const {
-  const auto b = slurp(dir_ + "/pointer");
+  const auto b = read_file(dir_ + "/pointer");
   if (!b) return std::nullopt;
   const auto crc_at = b->rfind("crc ");
   if (crc_at == std::string::npos) return std::nullopt;

@@ -14,14 +14,19 @@ namespace sw::core {
 
 static_assert(std::endian::native == std::endian::little, "PFM writer assumes a little-endian host");
 
+std::string encode_pfm(const Disparity& disp) {
+  std::string out = "Pf\n" + std::to_string(disp.width()) + ' ' + std::to_string(disp.height()) + "\n-1\n";
+  const std::size_t row = sizeof(float) * static_cast<std::size_t>(disp.width());
+  out.reserve(out.size() + row * static_cast<std::size_t>(disp.height()));
+  for (int y = disp.height() - 1; y >= 0; --y) out.append(reinterpret_cast<const char*>(disp.row(y)), row);
+  return out;
+}
+
 void write_pfm(const std::string& path, const Disparity& disp) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(ErrorCode::kIo, "cannot open " + path + " for writing");
-  out << "Pf\n" << disp.width() << ' ' << disp.height() << "\n-1\n";
-  for (int y = disp.height() - 1; y >= 0; --y) {
-    out.write(reinterpret_cast<const char*>(disp.row(y)),
-              static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(disp.width())));
-  }
+  const std::string bytes = encode_pfm(disp);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out) throw Error(ErrorCode::kIo, "write failed: " + path);
 }
 

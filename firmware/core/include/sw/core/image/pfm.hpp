@@ -7,6 +7,7 @@
 
 namespace sw::core {
 
+[[nodiscard]] std::string encode_pfm(const Disparity& disp);  // the file's bytes
 void write_pfm(const std::string& path, const Disparity& disp);
 [[nodiscard]] Disparity read_pfm(const std::string& path);
 
