@@ -50,6 +50,8 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="Middlebury only")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="1.6 MP pair: rounds of stereoweigh then 3WAY, for the ratio's spread")
     a = ap.parse_args()
     results = []
     pairs = []
@@ -74,7 +76,14 @@ def main():
             t, rss, _ = run_opencv(l, r, out, mode, nd, a.threads, a.runs)
             results.append(row(name, f"OpenCV {mode}", t, rss, score(read_pfm(out), gt, mask), w, h, nd))
     if not a.quick:
+        # The machine's speed drifts over minutes: alternate the two matchers
+        # and report the ratio of each round, measured seconds apart.
         l, r, gt, vis = synthetic_pair()
+        ratios = []
+        for _ in range(a.rounds):
+            t_ours, _, _ = run_ours(l, r, OUT / "ours.pfm", 255, a.threads, a.runs)
+            t_cv, _, _ = run_opencv(l, r, OUT / "cv_3WAY.pfm", "3WAY", 256, a.threads, a.runs)
+            ratios.append((t_ours, t_cv))
         for nd in (128, 512):
             out = OUT / "ours.pfm"
             t, rss, _ = run_ours(l, r, out, nd - 1, a.threads, a.runs)
@@ -94,6 +103,12 @@ def main():
     t512 = next((x["time_s"] for x in results if x["pair"] == "syn1456 D=512"), None)
     if t128 and t512:
         print(f"\ngrowth 1.6 MP: time(D=512) / time(D=128) = {t512 / t128:.2f}")
+    if not a.quick:
+        print(f"\n1.6 MP, D=256, {a.rounds} more rounds of stereoweigh then OpenCV 3WAY (median of {a.runs} each):")
+        for t_ours, t_cv in ratios:
+            print(f"  stereoweigh {1000 * t_ours:.1f} ms, 3WAY {1000 * t_cv:.1f} ms: {t_cv / t_ours:.2f}x")
+        rs = sorted(t_cv / t_ours for t_ours, t_cv in ratios)
+        print(f"  ratio: median {rs[len(rs) // 2]:.2f}x, range {rs[0]:.2f}-{rs[-1]:.2f}x (target 5x)")
     ours = next((x for x in results if x["pair"] == "syn1456 D=256" and x["matcher"] == "stereoweigh"), None)
     if ours:
         print("stages of the last stereoweigh run at 1.6 MP, D=256 (ms): " +
