@@ -1,28 +1,21 @@
 // The data directory's file helpers: a durable replacement leaves the new
 // bytes and no temporary; a failed one leaves the old file as it was.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "sw/service/error.hpp"
 #include "sw/service/files.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace sw::service;
 
 namespace {
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sw-files-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 TEST(Files, DurableWriteReplacesTheFileAndLeavesNoTemporary) {
-  const fs::path d = fresh("replace");
+  const fs::path d = sw::test::scratch_dir("files-replace");
   const std::string p = (d / "tare").string();
   durable_write(p, "old bytes");
   durable_write(p, std::string("new\0bytes", 9));
@@ -33,7 +26,7 @@ TEST(Files, DurableWriteReplacesTheFileAndLeavesNoTemporary) {
 }
 
 TEST(Files, AFailedDurableWriteLeavesTheOldFile) {
-  const fs::path d = fresh("fail");
+  const fs::path d = sw::test::scratch_dir("files-fail");
   const std::string p = (d / "sealed").string();
   durable_write(p, "sealed\n");
   fs::create_directory(p + ".new");  // the temporary cannot be created

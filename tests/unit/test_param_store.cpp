@@ -19,18 +19,14 @@
 #include "sw/service/files.hpp"
 #include "sw/service/param_set.hpp"
 #include "sw/service/param_store.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace sw::service;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sw-store-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return sw::test::scratch_dir("store-" + name); }
 
 std::string slurp(const fs::path& p) { return read_file(p.string()).value_or(""); }
 void spit(const fs::path& p, const std::string& b) { std::ofstream(p, std::ios::binary | std::ios::trunc) << b; }

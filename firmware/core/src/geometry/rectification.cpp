@@ -95,6 +95,13 @@ RemapTable make_remap(const StereoCalibration& c, const Rectification& r, int ca
   // architecture (no fused multiply-add).
   const double k1 = cam.D(0), k2 = cam.D(1), p1 = cam.D(2), p2 = cam.D(3), k3 = cam.D(4);
   const double fx = cam.K(0, 0), skew = cam.K(0, 1), cx = cam.K(0, 2), fy = cam.K(1, 1), cy = cam.K(1, 2);
+  // floor(w + 0.5), inline: std::lround and std::floor are library calls
+  // on baseline x86-64
+  auto round_half_up = [](double w) {
+    long q = static_cast<long>(w);
+    if (static_cast<double>(q) > w) --q;  // truncation went up: floor
+    return q;
+  };
   for (int v = 0; v < r.height; ++v) {
     const double yn = (v - r.cy) / r.f;
     // ray = Rt (xn, yn, 1): the parts that do not change along the row
@@ -114,13 +121,6 @@ RemapTable make_remap(const StereoCalibration& c, const Rectification& r, int ca
       const double y = fy * dy + cy;
       // 1/256-pixel fixed point: the map is made once, so its rounding is
       // the only place floating point touches the per-frame path.
-      // (round half up, inline: std::lround and std::floor are library
-      // calls on baseline x86-64)
-      auto round_half_up = [](double w) {
-        long q = static_cast<long>(w);
-        if (static_cast<double>(q) > w) --q;  // truncation went up: floor
-        return q;
-      };
       const long xi = round_half_up(x * 256.0 + 0.5), yi = round_half_up(y * 256.0 + 0.5);
       const long x0 = xi >> 8, y0 = yi >> 8;
       if (x0 < 0 || y0 < 0 || x0 >= c.width - 1 || y0 >= c.height - 1) continue;

@@ -1,17 +1,15 @@
-// Semi-global matching on per-pixel windows. The sweep and the selection
-// loops are compiled once per SIMD target (Highway foreach_target) and
-// dispatched once per call, so the kernels of kernels-inl.h inline into them.
+// Semi-global matching on per-pixel windows of any width (the general
+// sweep), and the entry point that picks it or the slot sweep of
+// sweep16.cpp. The sweep is compiled once per SIMD target (Highway
+// foreach_target) and dispatched once per call, so the kernels of
+// kernels-inl.h and the row steps of row_steps-inl.h inline into it.
 #include "sw/core/stereo/sgm.hpp"
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <limits>
-#include <memory>
 #include <thread>
 
 #include "sgm_internal.hpp"
-#include "subpixel.hpp"
 #include "sw/core/image/error.hpp"
 #include "sw/core/util/large_buffer.hpp"
 

@@ -48,6 +48,54 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
   w.max_width = H > 0 ? *std::max_element(row_widest.begin(), row_widest.end()) : 0;
 }
 
+// Min and max of the valid (finite) coarse estimates over each coarse
+// pixel's (2r+1)^2 neighbourhood (+inf / -inf where there is none), with
+// separable filters over rows padded with the neutral values, so the loops
+// vectorise. Min and max are exact: every architecture and executor gets
+// the same bounds. +inf never lowers the min; for the max it is -inf.
+void neighbourhood_bounds(const Disparity& coarse, int r, Executor& ex, std::vector<float>& lo,
+                          std::vector<float>& hi) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const int cw = coarse.width(), ch = coarse.height();
+  const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
+  std::vector<float> lo_h(n_c), hi_h(n_c);
+  parallel_ranges(ex, ch, ex.concurrency(), [&](int ya, int yb) {
+    std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * r), inf), mx_pad(mn_pad.size(), -inf);
+    for (int y = ya; y < yb; ++y) {
+      const float* row = coarse.row(y);
+      for (int x = 0; x < cw; ++x) {
+        mn_pad[static_cast<std::size_t>(x + r)] = row[x];
+        mx_pad[static_cast<std::size_t>(x + r)] = row[x] == inf ? -inf : row[x];
+      }
+      float* lo_r = lo_h.data() + static_cast<std::size_t>(y) * cw;
+      float* hi_r = hi_h.data() + static_cast<std::size_t>(y) * cw;
+      std::copy_n(mn_pad.data(), cw, lo_r);
+      std::copy_n(mx_pad.data(), cw, hi_r);
+      for (int k = 1; k <= 2 * r; ++k)
+        for (int x = 0; x < cw; ++x) {
+          lo_r[x] = std::min(lo_r[x], mn_pad[static_cast<std::size_t>(x + k)]);
+          hi_r[x] = std::max(hi_r[x], mx_pad[static_cast<std::size_t>(x + k)]);
+        }
+    }
+  });
+  lo.assign(n_c, inf);
+  hi.assign(n_c, -inf);
+  parallel_ranges(ex, ch, ex.concurrency(), [&](int ya, int yb) {
+    for (int y = ya; y < yb; ++y) {
+      float* lo_r = lo.data() + static_cast<std::size_t>(y) * cw;
+      float* hi_r = hi.data() + static_cast<std::size_t>(y) * cw;
+      for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
+        const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
+        const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
+        for (int x = 0; x < cw; ++x) {
+          lo_r[x] = std::min(lo_r[x], l[x]);
+          hi_r[x] = std::max(hi_r[x], h[x]);
+        }
+      }
+    }
+  });
+}
+
 DisparityWindows sized(int width, int height, int min_disp, int max_disp) {
   DisparityWindows w;
   w.width = width;
@@ -83,52 +131,11 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   const int full_span = max_disp - min_disp + 1;
   const int cap = std::max(1, p.max_chunks) * kChunk;
 
-  // Bounds over each coarse pixel's neighbourhood, computed once per coarse
-  // pixel (4 fine pixels share a parent) with separable min/max filters
-  // over rows padded with the neutral values, so the loops vectorise (min
-  // and max are exact: every architecture gets the same windows). +inf
-  // (invalid) never lowers the min; for the max it is replaced by -inf.
   const float inf = std::numeric_limits<float>::infinity();
-  const int r = p.neighbourhood;
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
-  std::vector<float> lo_h(n_c), hi_h(n_c);
-  parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-    std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * r), inf), mx_pad(mn_pad.size(), -inf);
-    for (int y = ya; y < yb; ++y) {
-      const float* row = coarse.row(y);
-      for (int x = 0; x < cw; ++x) {
-        mn_pad[static_cast<std::size_t>(x + r)] = row[x];
-        mx_pad[static_cast<std::size_t>(x + r)] = row[x] == inf ? -inf : row[x];
-      }
-      float* lo_r = lo_h.data() + static_cast<std::size_t>(y) * cw;
-      float* hi_r = hi_h.data() + static_cast<std::size_t>(y) * cw;
-      std::copy_n(mn_pad.data(), cw, lo_r);
-      std::copy_n(mx_pad.data(), cw, hi_r);
-      for (int k = 1; k <= 2 * r; ++k) {
-        const float* mnk = mn_pad.data() + k;
-        const float* mxk = mx_pad.data() + k;
-        for (int x = 0; x < cw; ++x) {
-          lo_r[x] = std::min(lo_r[x], mnk[x]);
-          hi_r[x] = std::max(hi_r[x], mxk[x]);
-        }
-      }
-    }
-  });
-  std::vector<float> lo_n(n_c, inf), hi_n(n_c, -inf);
-  parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-  for (int y = ya; y < yb; ++y) {
-    float* lo_r = lo_n.data() + static_cast<std::size_t>(y) * cw;
-    float* hi_r = hi_n.data() + static_cast<std::size_t>(y) * cw;
-    for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
-      const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
-      const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
-      for (int x = 0; x < cw; ++x) {
-        lo_r[x] = std::min(lo_r[x], l[x]);
-        hi_r[x] = std::max(hi_r[x], h[x]);
-      }
-    }
-  }
-  });
+  // Bounds once per coarse pixel: the 4 fine pixels of a parent share them.
+  std::vector<float> lo_n, hi_n;
+  neighbourhood_bounds(coarse, p.neighbourhood, ex, lo_n, hi_n);
   // Pixels without a valid neighbour look wider for something to centre
   // on. Where few do, that neighbourhood is scanned for each of them; where
   // many do (a wide unseen strip along the left border), the separable
@@ -137,46 +144,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   std::size_t lonely = 0;
   for (std::size_t i = 0; i < n_c; ++i) lonely += lo_n[i] == inf ? 1 : 0;
   std::vector<float> lo_w, hi_w;
-  if (lonely > n_c / 8) {
-    lo_w.resize(n_c);
-    hi_w.resize(n_c);
-    std::vector<float> lo_wh(n_c), hi_wh(n_c);
-    parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-      std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * rw), inf), mx_pad(mn_pad.size(), -inf);
-      for (int y = ya; y < yb; ++y) {
-        const float* row = coarse.row(y);
-        for (int x = 0; x < cw; ++x) {
-          mn_pad[static_cast<std::size_t>(x + rw)] = row[x];
-          mx_pad[static_cast<std::size_t>(x + rw)] = row[x] == inf ? -inf : row[x];
-        }
-        float* lo_r = lo_wh.data() + static_cast<std::size_t>(y) * cw;
-        float* hi_r = hi_wh.data() + static_cast<std::size_t>(y) * cw;
-        std::copy_n(mn_pad.data(), cw, lo_r);
-        std::copy_n(mx_pad.data(), cw, hi_r);
-        for (int k = 1; k <= 2 * rw; ++k)
-          for (int x = 0; x < cw; ++x) {
-            lo_r[x] = std::min(lo_r[x], mn_pad[static_cast<std::size_t>(x + k)]);
-            hi_r[x] = std::max(hi_r[x], mx_pad[static_cast<std::size_t>(x + k)]);
-          }
-      }
-    });
-    parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-      for (int y = ya; y < yb; ++y) {
-        float* lo_r = lo_w.data() + static_cast<std::size_t>(y) * cw;
-        float* hi_r = hi_w.data() + static_cast<std::size_t>(y) * cw;
-        std::fill_n(lo_r, cw, inf);
-        std::fill_n(hi_r, cw, -inf);
-        for (int yy = std::max(0, y - rw); yy <= std::min(ch - 1, y + rw); ++yy) {
-          const float* l = lo_wh.data() + static_cast<std::size_t>(yy) * cw;
-          const float* h = hi_wh.data() + static_cast<std::size_t>(yy) * cw;
-          for (int x = 0; x < cw; ++x) {
-            lo_r[x] = std::min(lo_r[x], l[x]);
-            hi_r[x] = std::max(hi_r[x], h[x]);
-          }
-        }
-      }
-    });
-  }
+  if (lonely > n_c / 8) neighbourhood_bounds(coarse, rw, ex, lo_w, hi_w);
   auto wide = [&](int cx, int cy, float& mn, float& mx) {
     if (!lo_w.empty()) {
       mn = lo_w[static_cast<std::size_t>(cy) * cw + cx];
