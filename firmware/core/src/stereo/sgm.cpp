@@ -103,7 +103,7 @@ void Sweep(const SweepContext& c, int dir) {
         }
         minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
         const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
-        p2[k] = c.p2_of_gradient[static_cast<std::size_t>(g < 0 ? -g : g)];
+        p2[k] = c.p2_of_step[static_cast<std::size_t>(g + 255)];
       }
       std::uint16_t* sum_px = sums.data() + (off_row[x] - off_row[0]);
       const std::uint16_t* cst = cost.data() + (off_row[x] - off_row[0]);
@@ -166,9 +166,10 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   if (times) times->emplace_back("census", ms_since(t0));
 
   detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr};
-  for (int g = 0; g < 256; ++g) {
-    const int v = p.adaptive_p2 ? p.p2 * p.p2_gradient / (p.p2_gradient + g) : p.p2;
-    c.p2_of_gradient[static_cast<std::size_t>(g)] = static_cast<std::uint16_t>(std::max(p.p1 + 1, v));
+  for (int g = -255; g <= 255; ++g) {
+    const int a = g < 0 ? -g : g;
+    const int v = p.adaptive_p2 ? p.p2 * p.p2_gradient / (p.p2_gradient + a) : p.p2;
+    c.p2_of_step[static_cast<std::size_t>(g + 255)] = static_cast<std::uint16_t>(std::max(p.p1 + 1, v));
   }
 
   // Two sweeps, concurrently when there are two workers; they meet in the

@@ -57,7 +57,10 @@ struct SweepContext {
   const CensusImage* cr;
   const DisparityWindows* win;
   const SgmParams* p;
-  std::array<std::uint16_t, 256> p2_of_gradient;
+  // P2 by intensity step g = I(p) - I(predecessor), at index g + 255: both
+  // signs in the table, because a branch on the sign of a step on textured
+  // images is mispredicted half the time (it cost a third of the sweep).
+  std::array<std::uint16_t, 511> p2_of_step;
   std::uint16_t* volume;                 // first sweep's sums, by window offset
   std::vector<std::atomic<std::uint8_t>>* claimed;  // per row: some sweep has reached it
   std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume

@@ -105,7 +105,7 @@ void SweepRows(const SweepContext& c, int dir) {
       pred_base[k] = pred_rows[k]->values(0);
       pred_min[k] = pred_rows[k]->min.data();
     }
-    const std::uint16_t* p2_table = c.p2_of_gradient.data();
+    const std::uint16_t* p2_table = c.p2_of_step.data() + 255;
     for (int x = x0; x != x1; x += dir) {
       // Interior pixels (every predecessor inside the image): the paths are
       // set up by compile-time unrolled code; the borders take the loop.
@@ -126,7 +126,7 @@ void SweepRows(const SweepContext& c, int dir) {
                           : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(K) * 3 * kChunk);
             minq[K] = pred_min[K][px];
             const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
-            p2[K] = p2_table[g < 0 ? -g : g];
+            p2[K] = p2_table[g];
             out[K] = out_base[K] + static_cast<std::size_t>(SlotRow::kSlot) * static_cast<std::size_t>(x);
           }(), ...);
         }(std::make_integer_sequence<int, kPaths>());
@@ -156,7 +156,7 @@ void SweepRows(const SweepContext& c, int dir) {
                       : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(k) * 3 * kChunk);
         minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
         const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
-        p2[k] = c.p2_of_gradient[static_cast<std::size_t>(g < 0 ? -g : g)];
+        p2[k] = p2_table[g];
       }
       kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kChunk, prev, minq, p2, p1, kChunk, out,
                              mins, sum_row + static_cast<std::size_t>(x) * kChunk);
