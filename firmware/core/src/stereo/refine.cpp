@@ -1,5 +1,7 @@
 #include "sw/core/stereo/refine.hpp"
 
+#include "stereo/refine_rows.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -60,55 +62,38 @@ FloatImage normalised(const Gray8& img) {
   return f;
 }
 
-// Binomial 1-4-6-4-1 (sigma = 1 px) smoothing in place, separable, fixed
-// order of operations (not cv::GaussianBlur, whose SIMD paths may sum in a
-// different order per architecture). It takes out the content near the
-// sampling limit, where every interpolant's position error is largest.
-void smooth(FloatImage& f) {
-  std::vector<float> tmp(static_cast<std::size_t>(f.w));
-  for (int y = 0; y < f.h; ++y) {
-    float* r = f.row(y);
-    for (int x = 0; x < f.w; ++x) tmp[static_cast<std::size_t>(x)] = (r[x - 2] + 4.0f * r[x - 1] + 6.0f * r[x] + 4.0f * r[x + 1] + r[x + 2]) * 0.0625f;
-    for (int x = 0; x < f.w; ++x) r[x] = tmp[static_cast<std::size_t>(x)];
-    r[-2] = r[-1] = r[0];
-    r[f.w] = r[f.w + 1] = r[f.w - 1];
-  }
-  std::vector<float> col(static_cast<std::size_t>(f.w) * f.h);
-  for (int y = 0; y < f.h; ++y) {
-    const float* a = f.row(std::max(0, y - 2));
-    const float* b = f.row(std::max(0, y - 1));
-    const float* c = f.row(y);
-    const float* d = f.row(std::min(f.h - 1, y + 1));
-    const float* e = f.row(std::min(f.h - 1, y + 2));
-    float* o = col.data() + static_cast<std::size_t>(y) * f.w;
-    for (int x = 0; x < f.w; ++x) o[x] = (a[x] + 4.0f * b[x] + 6.0f * c[x] + 4.0f * d[x] + e[x]) * 0.0625f;
-  }
-  for (int y = 0; y < f.h; ++y) {
-    float* r = f.row(y);
-    const float* o = col.data() + static_cast<std::size_t>(y) * f.w;
-    for (int x = 0; x < f.w; ++x) r[x] = o[x];
-    r[-2] = r[-1] = r[0];
-    r[f.w] = r[f.w + 1] = r[f.w - 1];
-  }
+// Binomial 1-4-6-4-1 (sigma = 1 px) smoothing, separable, fixed order of
+// operations (not cv::GaussianBlur, whose SIMD paths may sum in a different
+// order per architecture). It takes out the content near the sampling
+// limit, where every interpolant's position error is largest.
+void replicate_ends(float* r, int w) {
+  r[-2] = r[-1] = r[0];
+  r[w] = r[w + 1] = r[w - 1];
 }
 
-// Catmull-Rom cubic interpolation along a row at position u, with its
-// derivative: the value and slope of the same interpolant, so Gauss-Newton
-// sees a consistent model. Its position error is far below that of linear
-// interpolation (Keys 1981), which is what biased the first version of this
-// stage. Rows carry 2 replicated pixels on each side.
-struct Sample {
-  float v, dv;
-};
-inline Sample cubic(const float* row, int w, float u) {
-  u = std::clamp(u, 0.0f, static_cast<float>(w - 1));
-  const int i = std::min(static_cast<int>(u), w - 2 < 0 ? 0 : w - 2);
-  const float t = u - static_cast<float>(i);
-  const float p0 = row[i - 1], p1 = row[i], p2 = row[i + 1], p3 = row[i + 2];
-  const float a = -0.5f * p0 + 1.5f * p1 - 1.5f * p2 + 0.5f * p3;
-  const float b = p0 - 2.5f * p1 + 2.0f * p2 - 0.5f * p3;
-  const float c = -0.5f * p0 + 0.5f * p2;
-  return {((a * t + b) * t + c) * t + p1, (3.0f * a * t + 2.0f * b) * t + c};
+// In place (a fresh image-sized buffer costs more in page faults here than
+// the filter itself): rows along through one row buffer, then down with
+// copies of the two original rows above the one being written.
+void smooth(FloatImage& f) {
+  const auto w = static_cast<std::size_t>(f.w);
+  std::vector<float> out(w), above2(w), above1(w), here(w);
+  for (int y = 0; y < f.h; ++y) {
+    refine_rows::smooth_along(f.row(y), f.w, out.data());
+    std::copy_n(out.data(), w, f.row(y));
+    replicate_ends(f.row(y), f.w);
+  }
+  std::copy_n(f.row(0), w, above2.data());
+  std::copy_n(f.row(0), w, above1.data());
+  for (int y = 0; y < f.h; ++y) {
+    const float* rows[5] = {above2.data(), above1.data(), f.row(y), f.row(std::min(y + 1, f.h - 1)),
+                            f.row(std::min(y + 2, f.h - 1))};
+    refine_rows::smooth_down(rows, f.w, out.data());
+    std::copy_n(f.row(y), w, here.data());
+    std::copy_n(out.data(), w, f.row(y));
+    replicate_ends(f.row(y), f.w);
+    std::swap(above2, above1);
+    std::swap(above1, here);
+  }
 }
 
 // Window sums of one iteration's normal equations, streamed: each band of
@@ -121,14 +106,6 @@ struct Terms {
   std::vector<float> rj, jj, jjd;  // J r, J^2, J^2 d, per pixel of one row
   explicit Terms(std::size_t n) : rj(n, 0.0f), jj(n, 0.0f), jjd(n, 0.0f) {}
 };
-
-// out[x] = in[x - r] + ... + in[x + r], fixed order; `in` has r zeros on
-// both sides.
-void hsum(const float* in, int W, int r, float* out) {
-  for (int x = 0; x < W; ++x) out[x] = in[x];
-  for (int k = 1; k <= 2 * r; ++k)
-    for (int x = 0; x < W; ++x) out[x] += in[x + k];
-}
 
 }  // namespace
 
@@ -160,17 +137,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       const float* up = disp.row(std::max(0, y - 1));
       const float* dn = disp.row(std::min(H - 1, y + 1));
       std::copy_n(d, W, start.data() + static_cast<std::size_t>(y) * W);
-      std::uint8_t* u = use.data() + static_cast<std::size_t>(y) * W;
-      // |e - d| <= step is false for an invalid (+inf) neighbour too
-      auto near = [](float e, float dv, float step) { return std::fabs(e - dv) <= step ? 1 : 0; };
-      for (int x = 0; x < W; ++x) {
-        const int xl = std::max(0, x - 1), xr = std::min(W - 1, x + 1);
-        const float v = d[x];
-        const int ok = near(d[xl], v, kEdgeStep) & near(d[xr], v, kEdgeStep) & near(up[x], v, kEdgeStep) &
-                       near(dn[x], v, kEdgeStep) & near(up[xl], v, 2 * kEdgeStep) & near(up[xr], v, 2 * kEdgeStep) &
-                       near(dn[xl], v, 2 * kEdgeStep) & near(dn[xr], v, 2 * kEdgeStep);
-        u[x] = static_cast<std::uint8_t>(ok & (v != std::numeric_limits<float>::infinity() ? 1 : 0));
-      }
+      refine_rows::edges(up, d, dn, W, kEdgeStep, use.data() + static_cast<std::size_t>(y) * W);
     }
   });
 
@@ -192,52 +159,31 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       const int first = std::max(0, y0 - r), last = std::min(H - 1, y1 - 1 + r);
       for (int yy = first; yy <= last; ++yy) {
         // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
-        const float* d = from.row(yy);
-        const std::uint8_t* u = use.data() + static_cast<std::size_t>(yy) * W;
-        for (int x = 0; x < W; ++x) {
-          const std::size_t i = static_cast<std::size_t>(x + r);
-          if (!u[x]) {
-            raw.rj[i] = raw.jj[i] = raw.jjd[i] = 0.0f;
-            continue;
-          }
-          const Sample sr = cubic(ir.row(yy), W, static_cast<float>(x) - d[x]);
-          const float res = il.row(yy)[x] - sr.v;
-          raw.rj[i] = res * sr.dv;
-          raw.jj[i] = sr.dv * sr.dv;
-          raw.jjd[i] = raw.jj[i] * d[x];
-        }
+        refine_rows::terms(il.row(yy), ir.row(yy), W, from.row(yy), use.data() + static_cast<std::size_t>(yy) * W,
+                           raw.rj.data() + r, raw.jj.data() + r, raw.jjd.data() + r);
         Terms& h = ring[static_cast<std::size_t>(yy % span)];
-        hsum(raw.rj.data(), W, r, h.rj.data());
-        hsum(raw.jj.data(), W, r, h.jj.data());
-        hsum(raw.jjd.data(), W, r, h.jjd.data());
+        refine_rows::window_sum(raw.rj.data(), W, r, h.rj.data());
+        refine_rows::window_sum(raw.jj.data(), W, r, h.jj.data());
+        refine_rows::window_sum(raw.jjd.data(), W, r, h.jjd.data());
         const int y = yy - r;  // the row whose window is now complete
         if (y < y0 && yy != last) continue;
         for (int yo = std::max(y, y0); yo <= (yy == last ? y1 - 1 : y); ++yo) {
           // rows yo-r .. yo+r inside the image, top to bottom
           const int a = std::max(0, yo - r), b = std::min(H - 1, yo + r);
-          const Terms& t0 = ring[static_cast<std::size_t>(a % span)];
-          std::copy(t0.rj.begin(), t0.rj.end(), acc.rj.begin());
-          std::copy(t0.jj.begin(), t0.jj.end(), acc.jj.begin());
-          std::copy(t0.jjd.begin(), t0.jjd.end(), acc.jjd.begin());
+          const Terms& top = ring[static_cast<std::size_t>(a % span)];
+          std::copy(top.rj.begin(), top.rj.end(), acc.rj.begin());
+          std::copy(top.jj.begin(), top.jj.end(), acc.jj.begin());
+          std::copy(top.jjd.begin(), top.jjd.end(), acc.jjd.begin());
           for (int k = a + 1; k <= b; ++k) {
             const Terms& t = ring[static_cast<std::size_t>(k % span)];
-            for (int x = 0; x < W; ++x) {
-              acc.rj[static_cast<std::size_t>(x)] += t.rj[static_cast<std::size_t>(x)];
-              acc.jj[static_cast<std::size_t>(x)] += t.jj[static_cast<std::size_t>(x)];
-              acc.jjd[static_cast<std::size_t>(x)] += t.jjd[static_cast<std::size_t>(x)];
-            }
+            refine_rows::add_row(t.rj.data(), W, acc.rj.data());
+            refine_rows::add_row(t.jj.data(), W, acc.jj.data());
+            refine_rows::add_row(t.jjd.data(), W, acc.jjd.data());
           }
-          const float* din = from.row(yo);
-          float* dout = to.row(yo);
-          const std::uint8_t* uo = use.data() + static_cast<std::size_t>(yo) * W;
-          const float* st = start.data() + static_cast<std::size_t>(yo) * W;
-          for (int x = 0; x < W; ++x) {
-            const std::size_t i = static_cast<std::size_t>(x);
-            float v = din[x];
-            if (uo[x] && acc.jj[i] >= kMinHessian)
-              v = std::clamp((acc.jjd[i] - acc.rj[i]) / acc.jj[i], st[x] - kMaxStep, st[x] + kMaxStep);
-            dout[x] = v;
-          }
+          refine_rows::update_row({from.row(yo), use.data() + static_cast<std::size_t>(yo) * W,
+                                   start.data() + static_cast<std::size_t>(yo) * W, acc.rj.data(), acc.jj.data(),
+                                   acc.jjd.data(), kMinHessian, kMaxStep, to.row(yo)},
+                                  W);
         }
       }
     });

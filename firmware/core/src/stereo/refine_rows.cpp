@@ -1,0 +1,275 @@
+// The per-row loops of the photometric refinement (refine.cpp), written once
+// with Highway and dispatched per row. Every lane computes exactly what the
+// scalar twin computes for its pixel: the same operations in the same order,
+// no fused multiply-add, and gathers are plain loads, so the refined map has
+// the same bits on every target and on aarch64 (tests/unit/test_refine.cpp
+// holds the two together on every runnable target).
+#include "stereo/refine_rows.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "stereo/refine_rows.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#if HWY_ONCE
+namespace sw::core::refine_rows {
+
+namespace {
+// Catmull-Rom cubic interpolation along a row at position u, with its
+// derivative: the value and slope of the same interpolant, so Gauss-Newton
+// sees a consistent model. Its position error is far below that of linear
+// interpolation (Keys 1981), which is what biased the first version of this
+// stage. Rows carry 2 replicated pixels on each side.
+struct Sample {
+  float v, dv;
+};
+inline Sample cubic(const float* row, int w, float u) {
+  u = std::clamp(u, 0.0f, static_cast<float>(w - 1));
+  const int i = std::min(static_cast<int>(u), w - 2 < 0 ? 0 : w - 2);
+  const float t = u - static_cast<float>(i);
+  const float p0 = row[i - 1], p1 = row[i], p2 = row[i + 1], p3 = row[i + 2];
+  const float a = -0.5f * p0 + 1.5f * p1 - 1.5f * p2 + 0.5f * p3;
+  const float b = p0 - 2.5f * p1 + 2.0f * p2 - 0.5f * p3;
+  const float c = -0.5f * p0 + 0.5f * p2;
+  return {((a * t + b) * t + c) * t + p1, (3.0f * a * t + 2.0f * b) * t + c};
+}
+}  // namespace
+
+void terms_scalar(const float* il, const float* ir, int w, int x0, int x1, const float* d, const std::uint8_t* use,
+                  float* rj, float* jj, float* jjd) {
+  for (int x = x0; x < x1; ++x) {
+    if (!use[x]) {
+      rj[x] = jj[x] = jjd[x] = 0.0f;
+      continue;
+    }
+    const Sample s = cubic(ir, w, static_cast<float>(x) - d[x]);
+    const float res = il[x] - s.v;
+    rj[x] = res * s.dv;
+    jj[x] = s.dv * s.dv;
+    jjd[x] = jj[x] * d[x];
+  }
+}
+
+void window_sum_scalar(const float* in, int r, int x0, int x1, float* out) {
+  for (int x = x0; x < x1; ++x) {
+    float s = in[x];
+    for (int k = 1; k <= 2 * r; ++k) s += in[x + k];
+    out[x] = s;
+  }
+}
+
+void add_scalar(const float* t, int x0, int x1, float* acc) {
+  for (int x = x0; x < x1; ++x) acc[x] += t[x];
+}
+
+void update_scalar(const Update& u, int x0, int x1) {
+  for (int x = x0; x < x1; ++x) {
+    float v = u.din[x];
+    if (u.use[x] && u.jj[x] >= u.min_hessian)
+      v = std::clamp((u.jjd[x] - u.rj[x]) / u.jj[x], u.start[x] - u.max_step, u.start[x] + u.max_step);
+    u.dout[x] = v;
+  }
+}
+
+void edges_scalar(const float* up, const float* d, const float* dn, int w, int x0, int x1, float step,
+                  std::uint8_t* use) {
+  // |e - v| <= step is false for an invalid (+inf) neighbour too
+  auto near = [](float e, float v, float s) { return std::fabs(e - v) <= s ? 1 : 0; };
+  for (int x = x0; x < x1; ++x) {
+    const int xl = std::max(0, x - 1), xr = std::min(w - 1, x + 1);
+    const float v = d[x];
+    const int ok = near(d[xl], v, step) & near(d[xr], v, step) & near(up[x], v, step) & near(dn[x], v, step) &
+                   near(up[xl], v, 2 * step) & near(up[xr], v, 2 * step) & near(dn[xl], v, 2 * step) &
+                   near(dn[xr], v, 2 * step);
+    use[x] = static_cast<std::uint8_t>(ok & (v != std::numeric_limits<float>::infinity() ? 1 : 0));
+  }
+}
+
+void smooth_along_scalar(const float* in, int x0, int x1, float* out) {
+  for (int x = x0; x < x1; ++x)
+    out[x] = (in[x - 2] + 4.0f * in[x - 1] + 6.0f * in[x] + 4.0f * in[x + 1] + in[x + 2]) * 0.0625f;
+}
+
+void smooth_down_scalar(const float* const* rows, int x0, int x1, float* out) {
+  const float *a = rows[0], *b = rows[1], *c = rows[2], *d = rows[3], *e = rows[4];
+  for (int x = x0; x < x1; ++x) out[x] = (a[x] + 4.0f * b[x] + 6.0f * c[x] + 4.0f * d[x] + e[x]) * 0.0625f;
+}
+
+}  // namespace sw::core::refine_rows
+#endif  // HWY_ONCE
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::refine_rows::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+
+// The lanes of `use` (bytes) that are set, as a float mask.
+HWY_INLINE hn::Mask<DF> UseMask(DF df, const std::uint8_t* use) {
+  const DI di;
+  const hn::Rebind<std::uint8_t, DI> d8;
+  const auto u = hn::PromoteTo(di, hn::LoadU(d8, use));
+  return hn::RebindMask(df, hn::Gt(u, hn::Zero(di)));
+}
+
+// std::clamp(v, lo, hi) lane by lane, with its exact answers (Min/Max would
+// pick a different zero where v and a bound are zeros of opposite sign).
+template <class V>
+HWY_INLINE V ClampLikeStd(V v, V lo, V hi) {
+  return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v));
+}
+
+void Terms(const float* il, const float* ir, int w, const float* d, const std::uint8_t* use, float* rj, float* jj,
+           float* jjd) {
+  const DF df;
+  const DI di;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto hi = hn::Set(df, static_cast<float>(w - 1));
+  const auto imax = hn::Set(di, w - 2 < 0 ? 0 : w - 2);
+  const auto m05 = hn::Set(df, -0.5f), p05 = hn::Set(df, 0.5f), p15 = hn::Set(df, 1.5f);
+  const auto p25 = hn::Set(df, 2.5f), two = hn::Set(df, 2.0f), three = hn::Set(df, 3.0f);
+  auto xs = hn::ConvertTo(df, hn::Iota(di, 0));
+  const auto step = hn::Set(df, static_cast<float>(N));
+  int x = 0;
+  for (; x + N <= w; x += N, xs = hn::Add(xs, step)) {
+    const auto dv = hn::LoadU(df, d + x);
+    const auto u = ClampLikeStd(hn::Sub(xs, dv), hn::Zero(df), hi);
+    const auto i = hn::Min(hn::ConvertTo(di, u), imax);
+    const auto t = hn::Sub(u, hn::ConvertTo(df, i));
+    const auto q0 = hn::GatherIndex(df, ir - 1, i), q1 = hn::GatherIndex(df, ir, i);
+    const auto q2 = hn::GatherIndex(df, ir + 1, i), q3 = hn::GatherIndex(df, ir + 2, i);
+    const auto a = hn::Add(hn::Sub(hn::Add(hn::Mul(m05, q0), hn::Mul(p15, q1)), hn::Mul(p15, q2)), hn::Mul(p05, q3));
+    const auto b = hn::Sub(hn::Add(hn::Sub(q0, hn::Mul(p25, q1)), hn::Mul(two, q2)), hn::Mul(p05, q3));
+    const auto c = hn::Add(hn::Mul(m05, q0), hn::Mul(p05, q2));
+    const auto v = hn::Add(hn::Mul(hn::Add(hn::Mul(hn::Add(hn::Mul(a, t), b), t), c), t), q1);
+    const auto slope = hn::Add(hn::Mul(hn::Add(hn::Mul(hn::Mul(three, a), t), hn::Mul(two, b)), t), c);
+    const auto res = hn::Sub(hn::LoadU(df, il + x), v);
+    const auto m = UseMask(df, use + x);
+    const auto vjj = hn::Mul(slope, slope);
+    hn::StoreU(hn::IfThenElseZero(m, hn::Mul(res, slope)), df, rj + x);
+    hn::StoreU(hn::IfThenElseZero(m, vjj), df, jj + x);
+    hn::StoreU(hn::IfThenElseZero(m, hn::Mul(vjj, dv)), df, jjd + x);
+  }
+  terms_scalar(il, ir, w, x, w, d, use, rj, jj, jjd);
+}
+
+void WindowSum(const float* in, int w, int r, float* out) {
+  const DF df;
+  const int N = static_cast<int>(hn::Lanes(df));
+  int x = 0;
+  for (; x + N <= w; x += N) {
+    auto s = hn::LoadU(df, in + x);
+    for (int k = 1; k <= 2 * r; ++k) s = hn::Add(s, hn::LoadU(df, in + x + k));
+    hn::StoreU(s, df, out + x);
+  }
+  window_sum_scalar(in, r, x, w, out);
+}
+
+void AddRow(const float* t, int w, float* acc) {
+  const DF df;
+  const int N = static_cast<int>(hn::Lanes(df));
+  int x = 0;
+  for (; x + N <= w; x += N) hn::StoreU(hn::Add(hn::LoadU(df, acc + x), hn::LoadU(df, t + x)), df, acc + x);
+  add_scalar(t, x, w, acc);
+}
+
+void UpdateRow(const Update& u, int w) {
+  const DF df;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto minh = hn::Set(df, u.min_hessian), step = hn::Set(df, u.max_step);
+  int x = 0;
+  for (; x + N <= w; x += N) {
+    const auto jj = hn::LoadU(df, u.jj + x);
+    const auto st = hn::LoadU(df, u.start + x);
+    const auto q = hn::Div(hn::Sub(hn::LoadU(df, u.jjd + x), hn::LoadU(df, u.rj + x)), jj);
+    const auto v = ClampLikeStd(q, hn::Sub(st, step), hn::Add(st, step));
+    const auto m = hn::And(UseMask(df, u.use + x), hn::Ge(jj, minh));
+    hn::StoreU(hn::IfThenElse(m, v, hn::LoadU(df, u.din + x)), df, u.dout + x);
+  }
+  update_scalar(u, x, w);
+}
+
+void Edges(const float* up, const float* d, const float* dn, int w, float step, std::uint8_t* use) {
+  const DF df;
+  const DI di;
+  const hn::Rebind<std::uint8_t, DI> d8;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto s1 = hn::Set(df, step), s2 = hn::Set(df, 2 * step);
+  const auto inf = hn::Set(df, std::numeric_limits<float>::infinity());
+  auto near = [&](const float* p, hn::Vec<DF> v, hn::Vec<DF> s) { return hn::Le(hn::Abs(hn::Sub(hn::LoadU(df, p), v)), s); };
+  int x = 1;
+  edges_scalar(up, d, dn, w, 0, std::min(1, w), step, use);
+  for (; x + N <= w - 1; x += N) {
+    const auto v = hn::LoadU(df, d + x);
+    auto ok = hn::And(near(d + x - 1, v, s1), near(d + x + 1, v, s1));
+    ok = hn::And(ok, hn::And(near(up + x, v, s1), near(dn + x, v, s1)));
+    ok = hn::And(ok, hn::And(near(up + x - 1, v, s2), near(up + x + 1, v, s2)));
+    ok = hn::And(ok, hn::And(near(dn + x - 1, v, s2), near(dn + x + 1, v, s2)));
+    ok = hn::And(ok, hn::Lt(v, inf));
+    const auto one = hn::IfThenElseZero(hn::RebindMask(di, ok), hn::Set(di, 1));
+    hn::StoreU(hn::DemoteTo(d8, one), d8, use + x);
+  }
+  edges_scalar(up, d, dn, w, std::max(x, std::min(1, w)), w, step, use);
+}
+
+void SmoothAlong(const float* in, int w, float* out) {
+  const DF df;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto k4 = hn::Set(df, 4.0f), k6 = hn::Set(df, 6.0f), k16 = hn::Set(df, 0.0625f);
+  int x = 0;
+  for (; x + N <= w; x += N) {
+    auto s = hn::Add(hn::LoadU(df, in + x - 2), hn::Mul(k4, hn::LoadU(df, in + x - 1)));
+    s = hn::Add(s, hn::Mul(k6, hn::LoadU(df, in + x)));
+    s = hn::Add(s, hn::Mul(k4, hn::LoadU(df, in + x + 1)));
+    s = hn::Add(s, hn::LoadU(df, in + x + 2));
+    hn::StoreU(hn::Mul(s, k16), df, out + x);
+  }
+  smooth_along_scalar(in, x, w, out);
+}
+
+void SmoothDown(const float* const* rows, int w, float* out) {
+  const DF df;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto k4 = hn::Set(df, 4.0f), k6 = hn::Set(df, 6.0f), k16 = hn::Set(df, 0.0625f);
+  int x = 0;
+  for (; x + N <= w; x += N) {
+    auto s = hn::Add(hn::LoadU(df, rows[0] + x), hn::Mul(k4, hn::LoadU(df, rows[1] + x)));
+    s = hn::Add(s, hn::Mul(k6, hn::LoadU(df, rows[2] + x)));
+    s = hn::Add(s, hn::Mul(k4, hn::LoadU(df, rows[3] + x)));
+    s = hn::Add(s, hn::LoadU(df, rows[4] + x));
+    hn::StoreU(hn::Mul(s, k16), df, out + x);
+  }
+  smooth_down_scalar(rows, x, w, out);
+}
+
+}  // namespace sw::core::refine_rows::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sw::core::refine_rows {
+HWY_EXPORT(Terms);
+HWY_EXPORT(WindowSum);
+HWY_EXPORT(AddRow);
+HWY_EXPORT(UpdateRow);
+HWY_EXPORT(Edges);
+HWY_EXPORT(SmoothAlong);
+HWY_EXPORT(SmoothDown);
+
+void terms(const float* il, const float* ir, int w, const float* d, const std::uint8_t* use, float* rj, float* jj,
+           float* jjd) {
+  HWY_DYNAMIC_DISPATCH(Terms)(il, ir, w, d, use, rj, jj, jjd);
+}
+void window_sum(const float* in, int w, int r, float* out) { HWY_DYNAMIC_DISPATCH(WindowSum)(in, w, r, out); }
+void add_row(const float* t, int w, float* acc) { HWY_DYNAMIC_DISPATCH(AddRow)(t, w, acc); }
+void update_row(const Update& u, int w) { HWY_DYNAMIC_DISPATCH(UpdateRow)(u, w); }
+void edges(const float* up, const float* d, const float* dn, int w, float step, std::uint8_t* use) {
+  HWY_DYNAMIC_DISPATCH(Edges)(up, d, dn, w, step, use);
+}
+void smooth_along(const float* in, int w, float* out) { HWY_DYNAMIC_DISPATCH(SmoothAlong)(in, w, out); }
+void smooth_down(const float* const* rows, int w, float* out) { HWY_DYNAMIC_DISPATCH(SmoothDown)(rows, w, out); }
+}  // namespace sw::core::refine_rows
+#endif

@@ -1,0 +1,170 @@
+// The SIMD row loops of the sub-pixel refinement against their scalar twins,
+// bit for bit, on random rows of awkward widths (tails shorter than a
+// vector), with invalid (+inf) disparities, zeros of both signs and values
+// that land exactly on the clamps, for every target this CPU can run.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "../../firmware/core/src/stereo/refine_rows.hpp"
+#include "sw/core/simd/targets.hpp"
+
+namespace sw::core::refine_rows {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+struct Rng {
+  std::mt19937 g{2024};
+  float uniform(float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(g); }
+  int pick(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(g); }
+};
+
+template <typename F>
+void for_each_target(F&& f) {
+  for (auto t : simd::runnable_targets()) {
+    simd::ScopedTarget force(t);
+    SCOPED_TRACE(simd::target_name(t));
+    f();
+  }
+}
+
+// Bits, not values: -0 and +0 differ, as they do in the PFM.
+void expect_same_bits(const std::vector<float>& got, const std::vector<float>& want, const char* what) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    ASSERT_EQ(std::memcmp(&got[i], &want[i], sizeof(float)), 0) << what << " at " << i << ": " << got[i] << " vs " << want[i];
+}
+
+// An image row with 2 replicated pixels each side, like refine.cpp's.
+std::vector<float> padded_row(Rng& r, int w) {
+  std::vector<float> v(static_cast<std::size_t>(w) + 4);
+  for (int x = 0; x < w; ++x) v[static_cast<std::size_t>(x) + 2] = r.uniform(-2.5f, 2.5f);
+  v[0] = v[1] = v[2];
+  v[static_cast<std::size_t>(w) + 2] = v[static_cast<std::size_t>(w) + 3] = v[static_cast<std::size_t>(w) + 1];
+  return v;
+}
+
+std::vector<float> disparities(Rng& r, int w) {
+  std::vector<float> d(static_cast<std::size_t>(w));
+  for (int x = 0; x < w; ++x) {
+    const int kind = r.pick(0, 9);
+    // past both ends of the row, exact whole values, invalid, and plain
+    d[static_cast<std::size_t>(x)] = kind == 0   ? kInf
+                                     : kind == 1 ? static_cast<float>(x) + r.uniform(0.0f, 3.0f)
+                                     : kind == 2 ? static_cast<float>(r.pick(-3, 40))
+                                     : kind == 3 ? static_cast<float>(x) - static_cast<float>(w) - 1.0f
+                                                 : r.uniform(0.0f, 40.0f);
+  }
+  return d;
+}
+
+TEST(Refine, TermsMatchScalar) {
+  Rng r;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = r.pick(1, 90);
+    const auto il = padded_row(r, w), ir = padded_row(r, w);
+    const auto d = disparities(r, w);
+    std::vector<std::uint8_t> use(static_cast<std::size_t>(w));
+    for (std::size_t x = 0; x < use.size(); ++x) use[x] = d[x] == kInf ? 0 : static_cast<std::uint8_t>(r.pick(0, 4) != 0);
+    const auto n = static_cast<std::size_t>(w);
+    std::vector<float> rj(n), jj(n), jjd(n);
+    terms_scalar(il.data() + 2, ir.data() + 2, w, 0, w, d.data(), use.data(), rj.data(), jj.data(), jjd.data());
+    for_each_target([&] {
+      std::vector<float> grj(n, 9.0f), gjj(n, 9.0f), gjjd(n, 9.0f);
+      terms(il.data() + 2, ir.data() + 2, w, d.data(), use.data(), grj.data(), gjj.data(), gjjd.data());
+      expect_same_bits(grj, rj, "rj");
+      expect_same_bits(gjj, jj, "jj");
+      expect_same_bits(gjjd, jjd, "jjd");
+    });
+  }
+}
+
+TEST(Refine, WindowSumsAndRowSumsMatchScalar) {
+  Rng r;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = r.pick(1, 90), rad = r.pick(1, 4);
+    std::vector<float> in(static_cast<std::size_t>(w + 2 * rad));
+    for (auto& v : in) v = r.uniform(-1e3f, 1e3f) * (r.pick(0, 3) == 0 ? 1e-4f : 1.0f);
+    std::vector<float> want(static_cast<std::size_t>(w)), acc0(static_cast<std::size_t>(w));
+    window_sum_scalar(in.data(), rad, 0, w, want.data());
+    for (auto& v : acc0) v = r.uniform(-10.0f, 10.0f);
+    std::vector<float> acc_want = acc0;
+    add_scalar(in.data(), 0, w, acc_want.data());
+    for_each_target([&] {
+      std::vector<float> got(static_cast<std::size_t>(w), 9.0f);
+      window_sum(in.data(), w, rad, got.data());
+      expect_same_bits(got, want, "window sum");
+      std::vector<float> acc = acc0;
+      add_row(in.data(), w, acc.data());
+      expect_same_bits(acc, acc_want, "row sum");
+    });
+  }
+}
+
+TEST(Refine, UpdateMatchesScalarIncludingClampsAndSignedZeros) {
+  Rng r;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = r.pick(1, 90);
+    const auto n = static_cast<std::size_t>(w);
+    std::vector<float> din(n), start(n), rj(n), jj(n), jjd(n);
+    std::vector<std::uint8_t> use(n);
+    for (std::size_t x = 0; x < n; ++x) {
+      start[x] = r.pick(0, 5) == 0 ? 0.5f : r.uniform(0.0f, 40.0f);
+      din[x] = start[x] + r.uniform(-0.5f, 0.5f);
+      jj[x] = r.pick(0, 4) == 0 ? 0.5f : r.uniform(0.0f, 3.0f);  // at and around the threshold
+      jjd[x] = jj[x] * (start[x] + r.uniform(-1.0f, 1.0f));
+      rj[x] = r.uniform(-1.0f, 1.0f);
+      if (r.pick(0, 6) == 0) {  // (-0 - +0) / jj = -0 at a lower clamp of +0 (start 0.5)
+        jjd[x] = r.pick(0, 1) ? 0.0f : -0.0f;
+        rj[x] = r.pick(0, 1) ? 0.0f : -0.0f;
+      }
+      use[x] = static_cast<std::uint8_t>(r.pick(0, 4) != 0);
+    }
+    std::vector<float> want(n);
+    update_scalar({din.data(), use.data(), start.data(), rj.data(), jj.data(), jjd.data(), 0.5f, 0.5f, want.data()}, 0, w);
+    for_each_target([&] {
+      std::vector<float> got(n, 9.0f);
+      update_row({din.data(), use.data(), start.data(), rj.data(), jj.data(), jjd.data(), 0.5f, 0.5f, got.data()}, w);
+      expect_same_bits(got, want, "update");
+    });
+  }
+}
+
+TEST(Refine, EdgesAndSmoothingMatchScalar) {
+  Rng r;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = r.pick(1, 90);
+    const auto n = static_cast<std::size_t>(w);
+    std::vector<float> rows[3];
+    for (auto& row : rows) {
+      row.resize(n);
+      for (auto& v : row) v = r.pick(0, 8) == 0 ? kInf : 10.0f + static_cast<float>(r.pick(0, 6)) * 0.5f;
+    }
+    std::vector<std::uint8_t> want(n), got(n);
+    edges_scalar(rows[0].data(), rows[1].data(), rows[2].data(), w, 0, w, 1.0f, want.data());
+    std::vector<float> five[5];
+    for (auto& row : five) row = padded_row(r, w);
+    const float* five_rows[5];
+    for (int k = 0; k < 5; ++k) five_rows[k] = five[k].data() + 2;
+    std::vector<float> along_want(n), down_want(n);
+    smooth_along_scalar(five[0].data() + 2, 0, w, along_want.data());
+    smooth_down_scalar(five_rows, 0, w, down_want.data());
+    for_each_target([&] {
+      std::fill(got.begin(), got.end(), 7);
+      edges(rows[0].data(), rows[1].data(), rows[2].data(), w, 1.0f, got.data());
+      ASSERT_EQ(got, want);
+      std::vector<float> along(n, 9.0f), down(n, 9.0f);
+      smooth_along(five[0].data() + 2, w, along.data());
+      smooth_down(five_rows, w, down.data());
+      expect_same_bits(along, along_want, "along");
+      expect_same_bits(down, down_want, "down");
+    });
+  }
+}
+
+}  // namespace
+}  // namespace sw::core::refine_rows
