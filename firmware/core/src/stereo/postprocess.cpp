@@ -1,6 +1,9 @@
 #include "sw/core/stereo/postprocess.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <limits>
 #include <vector>
 
@@ -54,14 +57,19 @@ int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
     filled->fill(0);
   }
   // Label invalid regions (4-connected); keep the small enclosed ones.
-  std::vector<int> label(static_cast<std::size_t>(W) * H, -1);
-  std::vector<char> fillable;
+  // Labels start at 1; the array comes zeroed from calloc, so only the pages
+  // around invalid pixels are ever touched (most of a map is valid).
+  const std::unique_ptr<int[], decltype(&std::free)> label_mem(
+      static_cast<int*>(std::calloc(static_cast<std::size_t>(W) * H, sizeof(int))), &std::free);
+  if (!label_mem) throw std::bad_alloc();
+  int* label = label_mem.get();
+  std::vector<char> fillable(1, 0);
   std::vector<int> stack;
-  int regions = 0;
+  int regions = 1;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i0 = static_cast<std::size_t>(y) * W + x;
-      if (label[i0] >= 0 || std::isfinite(disp.at(x, y))) continue;
+      if (std::isfinite(disp.at(x, y)) || label[i0] != 0) continue;
       const int id = regions++;
       label[i0] = id;
       stack.assign(1, static_cast<int>(i0));
@@ -78,7 +86,7 @@ int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
         for (int k = 0; k < 4; ++k) {
           if (nx[k] < 0 || nx[k] >= W || ny[k] < 0 || ny[k] >= H) continue;
           const std::size_t j = static_cast<std::size_t>(ny[k]) * W + nx[k];
-          if (label[j] < 0 && !std::isfinite(disp.at(nx[k], ny[k]))) {
+          if (!std::isfinite(disp.at(nx[k], ny[k])) && label[j] == 0) {
             label[j] = id;
             stack.push_back(static_cast<int>(j));
           }
