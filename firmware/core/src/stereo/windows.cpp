@@ -38,6 +38,12 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
   parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       std::uint32_t acc = row_start[static_cast<std::size_t>(y)];
+      std::uint32_t* off = w.offset.data() + w.index(0, y);
+      if (row_total[static_cast<std::size_t>(y)] == static_cast<std::uint32_t>(kChunk) * static_cast<std::uint32_t>(W)) {
+        // every window of the row is one chunk: no widths to read
+        for (int x = 0; x < W; ++x) off[x] = acc + static_cast<std::uint32_t>(kChunk) * static_cast<std::uint32_t>(x);
+        continue;
+      }
       for (std::size_t i = w.index(0, y), e = i + static_cast<std::size_t>(W); i < e; ++i) {
         w.offset[i] = acc;
         acc += static_cast<std::uint32_t>(w.w(i));
@@ -203,11 +209,19 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   parallel_ranges(ex, height, parts, [&](int ya, int yb) {
   for (int y = ya; y < yb; ++y) {
     const std::size_t crow = static_cast<std::size_t>(std::min(y / 2, ch - 1)) * cw;
-    for (int x = 0; x < width; ++x) {
-      const std::size_t ci = crow + static_cast<std::size_t>(std::min(x / 2, cw - 1));
-      const std::size_t i = static_cast<std::size_t>(y) * width + x;
-      w.lo[i] = lo_c[ci];
-      w.chunks[i] = ch_c[ci];
+    const std::int16_t* lo_p = lo_c.data() + crow;
+    const std::uint8_t* ch_p = ch_c.data() + crow;
+    std::int16_t* lo_f = w.lo.data() + static_cast<std::size_t>(y) * width;
+    std::uint8_t* ch_f = w.chunks.data() + static_cast<std::size_t>(y) * width;
+    // two children per parent, then any odd last column from the last parent
+    const int pairs = std::min(cw, width / 2);
+    for (int cx = 0; cx < pairs; ++cx) {
+      lo_f[2 * cx] = lo_f[2 * cx + 1] = lo_p[cx];
+      ch_f[2 * cx] = ch_f[2 * cx + 1] = ch_p[cx];
+    }
+    for (int x = 2 * pairs; x < width; ++x) {
+      lo_f[x] = lo_p[std::min(x / 2, cw - 1)];
+      ch_f[x] = ch_p[std::min(x / 2, cw - 1)];
     }
   }
   });
