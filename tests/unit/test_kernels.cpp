@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "../../firmware/core/src/stereo/kernels.hpp"
-#include "sw/core/simd/targets.hpp"
+#include "each_target.hpp"
 
 namespace sw::core::kern {
 namespace {
@@ -17,14 +17,7 @@ struct Rng {
   int uniform(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(g); }
 };
 
-template <typename F>
-void for_each_target(F&& f) {
-  for (auto t : simd::runnable_targets()) {
-    simd::ScopedTarget force(t);
-    SCOPED_TRACE(simd::target_name(t));
-    f();
-  }
-}
+using test::for_each_target;
 
 TEST(Kernels, CostWindowMatchesScalar) {
   Rng r;
@@ -179,8 +172,11 @@ TEST(Kernels, PixelPathsMatchesScalarIncludingPathStarts) {
     std::uint16_t mins_ref[4], mins[4];
     pixel_paths_scalar(paths, cost.data(), prev, minq, p2, p1, w, o_ref, mins_ref, sum_ref.data());
     // a start must give L = C exactly
-    for (int j = 0; j < paths; ++j)
-      if (prev[j] == all_inf.data() + pad) ASSERT_EQ(out_ref[j], cost);
+    for (int j = 0; j < paths; ++j) {
+      if (prev[j] == all_inf.data() + pad) {
+        ASSERT_EQ(out_ref[j], cost);
+      }
+    }
     for_each_target([&] {
       pixel_paths(paths, cost.data(), prev, minq, p2, p1, w, o, mins, sum.data());
       ASSERT_EQ(sum, sum_ref);

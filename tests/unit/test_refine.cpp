@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "../../firmware/core/src/stereo/refine_rows.hpp"
-#include "sw/core/simd/targets.hpp"
+#include "each_target.hpp"
 
 namespace sw::core::refine_rows {
 namespace {
@@ -23,14 +23,7 @@ struct Rng {
   int pick(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(g); }
 };
 
-template <typename F>
-void for_each_target(F&& f) {
-  for (auto t : simd::runnable_targets()) {
-    simd::ScopedTarget force(t);
-    SCOPED_TRACE(simd::target_name(t));
-    f();
-  }
-}
+using test::for_each_target;
 
 // Bits, not values: -0 and +0 differ, as they do in the PFM.
 void expect_same_bits(const std::vector<float>& got, const std::vector<float>& want, const char* what) {
