@@ -1,14 +1,13 @@
 #include "sw/core/stereo/refine.hpp"
 
-#include "stereo/refine_rows.hpp"
-
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <string>
 #include <vector>
+
+#include "stereo/refine_rows.hpp"
 
 namespace sw::core {
 namespace {
@@ -29,6 +28,12 @@ struct FloatImage {
   float* row(int y) { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
   const float* row(int y) const { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
 };
+
+// The two replicated pixels at each end of a FloatImage row.
+void replicate_ends(float* r, int w) {
+  r[-2] = r[-1] = r[0];
+  r[w] = r[w + 1] = r[w - 1];
+}
 
 FloatImage normalised(const Gray8& img) {
   // Sums from the histogram: integers, exact in double, so the same mean
@@ -56,8 +61,7 @@ FloatImage normalised(const Gray8& img) {
     float* r = f.row(y);
     const std::uint8_t* g = img.row(y);
     for (int x = 0; x < f.w; ++x) r[x] = value[g[x]];
-    r[-2] = r[-1] = r[0];
-    r[f.w] = r[f.w + 1] = r[f.w - 1];
+    replicate_ends(r, f.w);
   }
   return f;
 }
@@ -65,15 +69,10 @@ FloatImage normalised(const Gray8& img) {
 // Binomial 1-4-6-4-1 (sigma = 1 px) smoothing, separable, fixed order of
 // operations (not cv::GaussianBlur, whose SIMD paths may sum in a different
 // order per architecture). It takes out the content near the sampling
-// limit, where every interpolant's position error is largest.
-void replicate_ends(float* r, int w) {
-  r[-2] = r[-1] = r[0];
-  r[w] = r[w + 1] = r[w - 1];
-}
-
-// In place (a fresh image-sized buffer costs more in page faults here than
-// the filter itself): rows along through one row buffer, then down with
-// copies of the two original rows above the one being written.
+// limit, where every interpolant's position error is largest. In place (a
+// fresh image-sized buffer costs more in page faults here than the filter
+// itself): rows along through one row buffer, then down with copies of the
+// two original rows above the one being written.
 void smooth(FloatImage& f) {
   const auto w = static_cast<std::size_t>(f.w);
   std::vector<float> out(w), above2(w), above1(w), here(w);

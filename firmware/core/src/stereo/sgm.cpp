@@ -103,7 +103,7 @@ void Sweep(const SweepContext& c, int dir) {
         }
         minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
         const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
-        p2[k] = c.p2_of_step[static_cast<std::size_t>(g + 255)];
+        p2[k] = c.p2_by_step()[g];
       }
       std::uint16_t* sum_px = sums.data() + (off_row[x] - off_row[0]);
       const std::uint16_t* cst = cost.data() + (off_row[x] - off_row[0]);

@@ -61,6 +61,8 @@ struct SweepContext {
   // signs in the table, because a branch on the sign of a step on textured
   // images is mispredicted half the time (it cost a third of the sweep).
   std::array<std::uint16_t, 511> p2_of_step;
+  // Indexed by the step itself, -255..255.
+  [[nodiscard]] const std::uint16_t* p2_by_step() const { return p2_of_step.data() + 255; }
   std::uint16_t* volume;                 // first sweep's sums, by window offset
   std::vector<std::atomic<std::uint8_t>>* claimed;  // per row: some sweep has reached it
   std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume

@@ -105,7 +105,7 @@ void SweepRows(const SweepContext& c, int dir) {
       pred_base[k] = pred_rows[k]->values(0);
       pred_min[k] = pred_rows[k]->min.data();
     }
-    const std::uint16_t* p2_table = c.p2_of_step.data() + 255;
+    const std::uint16_t* p2_table = c.p2_by_step();
     for (int x = x0; x != x1; x += dir) {
       // Interior pixels (every predecessor inside the image): the paths are
       // set up by compile-time unrolled code; the borders take the loop.

@@ -44,9 +44,10 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
         for (int x = 0; x < W; ++x) off[x] = acc + static_cast<std::uint32_t>(kChunk) * static_cast<std::uint32_t>(x);
         continue;
       }
-      for (std::size_t i = w.index(0, y), e = i + static_cast<std::size_t>(W); i < e; ++i) {
-        w.offset[i] = acc;
-        acc += static_cast<std::uint32_t>(w.w(i));
+      const std::uint8_t* chunks = w.chunks.data() + w.index(0, y);
+      for (int x = 0; x < W; ++x) {
+        off[x] = acc;
+        acc += static_cast<std::uint32_t>(kChunk) * chunks[x];
       }
     }
   });
