@@ -1,16 +1,29 @@
 #include "sw/core/stereo/postprocess.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <memory>
-#include <new>
 #include <limits>
 #include <vector>
 
 namespace sw::core {
 namespace {
 constexpr float kInvalid = std::numeric_limits<float>::infinity();
+
+// The first x in [from, w) whose value is invalid (not finite), else w.
+// Most of a map is valid: blocks of 8 are tested without a branch per
+// pixel, which the compiler vectorises (a per-pixel test cost 2 ns a pixel).
+int next_invalid(const float* row, int from, int w) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  int x = from;
+  for (; x + 8 <= w; x += 8) {
+    bool any = false;
+    for (int k = 0; k < 8; ++k) any |= !(std::fabs(row[x + k]) <= kMax);
+    if (any) break;
+  }
+  while (x < w && std::isfinite(row[x])) ++x;
+  return x;
 }
+}  // namespace
 
 int remove_speckles(Disparity& disp, int max_size, float max_diff) {
   const int W = disp.width(), H = disp.height();
@@ -56,68 +69,75 @@ int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
     filled->reset(W, H);
     filled->fill(0);
   }
-  // Label invalid regions (4-connected); keep the small enclosed ones.
-  // Labels start at 1; the array comes zeroed from calloc, so only the pages
-  // around invalid pixels are ever touched (most of a map is valid).
-  const std::unique_ptr<int[], decltype(&std::free)> label_mem(
-      static_cast<int*>(std::calloc(static_cast<std::size_t>(W) * H, sizeof(int))), &std::free);
-  if (!label_mem) throw std::bad_alloc();
-  int* label = label_mem.get();
-  std::vector<char> fillable(1, 0);
-  std::vector<int> stack;
-  int regions = 1;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i0 = static_cast<std::size_t>(y) * W + x;
-      if (std::isfinite(disp.at(x, y)) || label[i0] != 0) continue;
-      const int id = regions++;
-      label[i0] = id;
-      stack.assign(1, static_cast<int>(i0));
-      int area = 0;
-      bool border = false;
-      while (!stack.empty()) {
-        const int i = stack.back();
-        stack.pop_back();
-        ++area;
-        const int px = i % W, py = i / W;
-        if (px == 0 || py == 0 || px == W - 1 || py == H - 1) border = true;
-        const int nx[4] = {px - 1, px + 1, px, px};
-        const int ny[4] = {py, py, py - 1, py + 1};
-        for (int k = 0; k < 4; ++k) {
-          if (nx[k] < 0 || nx[k] >= W || ny[k] < 0 || ny[k] >= H) continue;
-          const std::size_t j = static_cast<std::size_t>(ny[k]) * W + nx[k];
-          if (!std::isfinite(disp.at(nx[k], ny[k])) && label[j] == 0) {
-            label[j] = id;
-            stack.push_back(static_cast<int>(j));
-          }
-        }
-      }
-      fillable.push_back(!border && area <= max_area ? 1 : 0);
-    }
-  int count = 0;
+  // Regions are labelled by their row runs (maximal invalid intervals of a
+  // row), joined with union-find where runs of adjacent rows share a column
+  // (4-connected). A map has far fewer runs than invalid pixels (a blind
+  // strip along the left border is one run a row), and a run lies in one
+  // region, so the filling below decides once per run.
+  struct Run {
+    int y, x0, x1;  // [x0, x1)
+  };
+  std::vector<Run> runs;
+  std::vector<int> row_first(static_cast<std::size_t>(H) + 1, 0);
   for (int y = 0; y < H; ++y) {
-    float* row = disp.row(y);
-    int x = 0;
-    while (x < W) {
-      if (std::isfinite(row[x])) {
-        ++x;
-        continue;
-      }
+    row_first[static_cast<std::size_t>(y)] = static_cast<int>(runs.size());
+    const float* row = disp.row(y);
+    for (int x = next_invalid(row, 0, W); x < W;) {
       int e = x;
       while (e < W && !std::isfinite(row[e])) ++e;
-      const float l = x > 0 ? row[x - 1] : kInvalid;
-      const float r = e < W ? row[e] : kInvalid;
-      const float v = std::fmin(l, r);  // fmin: +inf on one side picks the other
-      for (int k = x; k < e; ++k) {
-        const int id = label[static_cast<std::size_t>(y) * W + k];
-        if (std::isfinite(v) && fillable[static_cast<std::size_t>(id)]) {
-          row[k] = v;
-          ++count;
-          if (filled) filled->at(k, y) = 1;
-        }
-      }
-      x = e;
+      runs.push_back({y, x, e});
+      x = next_invalid(row, e, W);
     }
+  }
+  row_first[static_cast<std::size_t>(H)] = static_cast<int>(runs.size());
+  std::vector<int> parent(runs.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return i;
+  };
+  for (int y = 1; y < H; ++y) {
+    // both rows' runs are sorted by x: walk them together
+    int a = row_first[static_cast<std::size_t>(y) - 1];
+    const int a_end = row_first[static_cast<std::size_t>(y)];
+    int b = a_end;
+    const int b_end = row_first[static_cast<std::size_t>(y) + 1];
+    while (a < a_end && b < b_end) {
+      const Run& ra = runs[static_cast<std::size_t>(a)];
+      const Run& rb = runs[static_cast<std::size_t>(b)];
+      if (ra.x0 < rb.x1 && rb.x0 < ra.x1) {
+        const int pa = root(a), pb = root(b);
+        if (pa != pb) parent[static_cast<std::size_t>(std::max(pa, pb))] = std::min(pa, pb);
+      }
+      if (ra.x1 < rb.x1)
+        ++a;
+      else
+        ++b;
+    }
+  }
+  std::vector<long> area(runs.size(), 0);
+  std::vector<char> border(runs.size(), 0);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    const auto p = static_cast<std::size_t>(root(static_cast<int>(i)));
+    area[p] += r.x1 - r.x0;
+    if (r.y == 0 || r.y == H - 1 || r.x0 == 0 || r.x1 == W) border[p] = 1;
+  }
+  int count = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    const auto p = static_cast<std::size_t>(root(static_cast<int>(i)));
+    if (border[p] || area[p] > max_area) continue;
+    float* row = disp.row(r.y);
+    // enclosed: valid pixels on both sides
+    const float v = std::fmin(row[r.x0 - 1], row[r.x1]);
+    for (int x = r.x0; x < r.x1; ++x) row[x] = v;
+    count += r.x1 - r.x0;
+    if (filled)
+      for (int x = r.x0; x < r.x1; ++x) filled->at(x, r.y) = 1;
   }
   return count;
 }
