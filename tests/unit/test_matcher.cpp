@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 
 #include "sw/core/image/error.hpp"
@@ -42,14 +43,28 @@ MatcherParams cones_params() {
 
 // Rows and sweeps are split across threads; integer sums cannot saturate,
 // so any thread count gives the same bits.
+// Claims three workers but runs the tasks one after another, last first:
+// the backward sweep then reaches every row first, the forward sweep
+// completes and selects them all, and the extra selector task finds no
+// sweep running. Whoever selects a row, the map must not change.
+class ReversedSerialExecutor final : public Executor {
+ public:
+  [[nodiscard]] int concurrency() const override { return 3; }
+  void run(int n, const std::function<void(int)>& task) override {
+    for (int i = n - 1; i >= 0; --i) task(i);
+  }
+};
+
 TEST(Matcher, ResultDoesNotDependOnThreadCount) {
   const Pair c = load("cones");
   SerialExecutor serial;
   const MatchResult ref = match(c.l, c.r, cones_params(), serial);
-  for (int t : {2, 3}) {
+  for (int t : {2, 3, 4}) {
     app::ThreadPool pool(t);
     EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), pool).disp, ref.disp)) << t << " threads";
   }
+  ReversedSerialExecutor reversed;
+  EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), reversed).disp, ref.disp)) << "tasks last first";
 }
 
 // The slot sweep (levels whose windows are all 16 wide) and the general

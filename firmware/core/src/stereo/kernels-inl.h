@@ -22,6 +22,9 @@ namespace hn = hwy::HWY_NAMESPACE;
 using D16 = hn::CappedTag<std::uint16_t, kChunk>;
 using DI16 = hn::RebindToSigned<D16>;
 
+// 32-bit lane indices 0..15, loaded (Highway 1.0.3's Iota is a scalar loop).
+alignas(64) static constexpr std::int32_t kLaneIndex32[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
 HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                 int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
   const hn::CappedTag<std::uint32_t, kChunk> d32;
@@ -30,14 +33,20 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   const std::size_t N = hn::Lanes(d32);
   const auto l0 = hn::Set(d32, left0);
   const auto l1 = hn::Set(d32, left1);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
+  // Lanes outside [valid_begin, valid_end) get kCostOutside by a mask, not
+  // by a scalar loop: near the left border that is most of a window.
+  const auto first_out = hn::Set(di32, valid_begin - 1);  // inside: k > begin - 1 and k < end
+  const auto end = hn::Set(di32, valid_end);
+  const auto outside = hn::Set(d32, kCostOutside);
+  auto k_idx = hn::Load(di32, kLaneIndex32);
+  const auto step = hn::Set(di32, static_cast<std::int32_t>(N));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N, k_idx = hn::Add(k_idx, step)) {
     auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0 + k), l0));
     if (words == 2) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1 + k), l1)));
+    const auto inside = hn::And(hn::Gt(k_idx, first_out), hn::Lt(k_idx, end));
+    c = hn::IfThenElse(hn::RebindMask(d32, inside), c, outside);
     hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost + k);
   }
-  // Lanes outside [min_disp, max_disp]: only at the ends of the range, few.
-  for (int k = 0; k < valid_begin && k < w; ++k) cost[k] = kCostOutside;
-  for (int k = valid_end < 0 ? 0 : valid_end; k < w; ++k) cost[k] = kCostOutside;
 }
 
 // Minimum over the lanes. Highway 1.0.3 reduces 16-bit lanes of a 256-bit
@@ -159,15 +168,28 @@ HWY_INLINE void RightMin(const std::uint16_t* a, const std::uint16_t* b, int w, 
 }
 
 // RightMin, then SelectWinner, of a whole 16-lane window (every lane a
-// candidate) from one load of the sums: the common case of the slot sweep.
+// candidate) from one load of the sums (b may be null, as for the others):
+// the common case of the slot sweep.
 // Same results as the two kernels with w = 16, begin = 0, end = 16.
+// Per winning lane i: all ones on lanes i-1..i+1, the lanes the uniqueness
+// test leaves out of the second best.
+struct NearMasks {
+  alignas(64) std::uint16_t m[kChunk][kChunk];
+  constexpr NearMasks() : m{} {
+    for (int i = 0; i < kChunk; ++i)
+      for (int k = 0; k < kChunk; ++k) m[i][k] = (k >= i - 1 && k <= i + 1) ? kInf : 0;
+  }
+};
+alignas(64) static constexpr NearMasks kNearMaskTable{};
+static constexpr const std::uint16_t (&kNearMask)[kChunk][kChunk] = kNearMaskTable.m;
+
 HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best,
                                std::uint16_t* disp) {
 #if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
   if constexpr (hn::MaxLanes(D16()) >= static_cast<std::size_t>(kChunk)) {
     const D16 d;
     const DI16 di;
-    const auto s = hn::Add(hn::LoadU(d, a), hn::LoadU(d, b));
+    const auto s = b ? hn::Add(hn::LoadU(d, a), hn::LoadU(d, b)) : hn::LoadU(d, a);
     const auto old = hn::LoadU(d, best);
     const auto m = hn::Min(s, old);
     const auto better = hn::Not(hn::Eq(m, old));
@@ -177,10 +199,8 @@ HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, i
     Winner r{MinLane(d, s), -1, kInf};
     if (r.best == kInf) return r;
     r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
-    const auto idx = hn::Load(di, kLaneIndex);
-    const auto near = hn::And(hn::Gt(idx, hn::Set(di, static_cast<std::int16_t>(r.index - 2))),
-                              hn::Lt(idx, hn::Set(di, static_cast<std::int16_t>(r.index + 2))));
-    r.second = MinLane(d, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), s));
+    // kInf is all ones: OR-ing the winner's neighbourhood mask excludes it
+    r.second = MinLane(d, hn::Or(s, hn::Load(d, kNearMask[r.index])));
     return r;
   }
 #endif

@@ -81,7 +81,7 @@ void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int
 
 // right_min, then select_winner, on a whole window of kChunk lanes
 // (w = kChunk, begin = 0, end = kChunk): the slot sweep's common case in one
-// kernel. Its twin is the two scalar kernels in that order.
+// kernel (b may be null). Its twin is the two scalar kernels in that order.
 Winner select_full16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best, std::uint16_t* disp);
 
 }  // namespace sw::core::kern

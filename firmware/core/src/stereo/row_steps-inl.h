@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include <hwy/highway.h>
@@ -21,6 +22,7 @@
 
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
 namespace kn = sw::core::kern::HWY_NAMESPACE;
 
 // The matching costs of row y's windows into `cost` (laid out like the
@@ -41,38 +43,67 @@ HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t
   }
   const std::uint32_t* cl0 = c.cl->w[0].row(y);
   const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
-  const std::size_t row0 = win.offset[win.index(0, y)];
+  // The row's arrays in locals: through the DisparityWindows they were
+  // reloaded for every pixel, as the cost stores might alias them.
+  const std::size_t i0 = win.index(0, y);
+  const std::int16_t* lo_row = win.lo.data() + i0;
+  const std::uint8_t* chunks_row = win.chunks.data() + i0;
+  const std::uint32_t* off_row = win.offset.data() + i0;
+  const std::uint32_t* r0 = rrev0.data();
+  const std::uint32_t* r1 = rrev1.data();
+  const int min_disp = win.min_disp, max_disp = win.max_disp;
   for (int x = 0; x < W; ++x) {
-    const std::size_t i = win.index(x, y);
-    const int lo = win.lo[i], w = win.w(i);
+    const int lo = lo_row[x], w = kern::kChunk * chunks_row[x];
     int b, e;
-    valid_lanes(win, x, lo, w, b, e);
+    valid_lanes(min_disp, max_disp, x, lo, w, b, e);
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
-    kn::CostWindow(rrev0.data() + j, rrev1.data() + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e,
-                   cost + (win.offset[i] - row0));
+    kn::CostWindow(r0 + j, r1 + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e, cost + (off_row[x] - off_row[0]));
   }
 }
 
-// Winners of row y from the sums a (first sweep) + b (second), the
-// right-view winners from the same sums, and the left-right check.
-HWY_INLINE void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, const std::uint16_t* b,
-               std::vector<int>& dint, std::vector<std::uint16_t>& best_r, std::vector<std::uint16_t>& disp_r) {
+// A selecting thread's scratch rows: the integer winners and the reversed
+// right-view minima (padded past the image by a window).
+struct SelectScratch {
+  std::vector<int> dint;
+  std::vector<std::uint16_t> best_r, disp_r;
+  SelectScratch(int width, int max_window)
+      : dint(static_cast<std::size_t>(width)),
+        best_r(static_cast<std::size_t>(width) + static_cast<std::size_t>(max_window) + kern::kChunk),
+        disp_r(best_r.size()) {}
+};
+
+// Winners of row y from its complete sums in the volume, the right-view
+// winners from the same sums, and the left-right check.
+HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) {
   const DisparityWindows& win = *c.win;
   const int W = win.width;
-  const std::size_t row0 = win.offset[win.index(0, y)];
+  std::vector<std::uint16_t>& best_r = scratch.best_r;
+  std::vector<std::uint16_t>& disp_r = scratch.disp_r;
+  // Everything the loop reads in locals: the int and float stores below
+  // might alias the fields of win and c.p, which were reloaded per pixel.
+  const std::size_t i0 = win.index(0, y);
+  const std::int16_t* lo_row = win.lo.data() + i0;
+  const std::uint8_t* chunks_row = win.chunks.data() + i0;
+  const std::uint32_t* off_row = win.offset.data() + i0;
+  const std::uint32_t row0 = off_row[0];
+  const SubpixelFit fit = c.p->fit;
+  const int min_disp = win.min_disp, max_disp = win.max_disp;
+  const int lr_tolerance = c.p->lr_tolerance;
   const float inf = std::numeric_limits<float>::infinity();
   const auto uniq = static_cast<unsigned>(100 - c.p->uniqueness);
   std::fill(best_r.begin(), best_r.end(), kern::kInf);
   std::fill(disp_r.begin(), disp_r.end(), kern::kInf);
   float* out = c.out->row(y);
+  int* dint_row = scratch.dint.data();
+  const std::uint16_t* a = c.volume + row0;
+  std::uint16_t* best_row = best_r.data();
+  std::uint16_t* disp_row = disp_r.data();
   for (int x = 0; x < W; ++x) {
-    const std::size_t i = win.index(x, y);
-    const int lo = win.lo[i], w = win.w(i);
+    const int lo = lo_row[x], w = kern::kChunk * chunks_row[x];
     int bg, en;
-    valid_lanes(win, x, lo, w, bg, en);
-    const std::uint16_t* sa = a + (win.offset[i] - row0);
-    const std::uint16_t* sb = b + (win.offset[i] - row0);
-    dint[static_cast<std::size_t>(x)] = -1;
+    valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
+    const std::uint16_t* sa = a + (off_row[x] - row0);
+    dint_row[x] = -1;
     out[x] = inf;
     if (bg >= en) continue;
     // reversed right-view arrays (j = W-1-xr), padded past xr < 0
@@ -80,26 +111,54 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, const std::uint16_t* a, 
     kern::Winner wn;
     if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
       // the common case: one load of the sums for both views
-      wn = kn::SelectFull16(sa, sb, lo, best_r.data() + j0, disp_r.data() + j0);
+      wn = kn::SelectFull16(sa, nullptr, lo, best_row + j0, disp_row + j0);
     } else {
-      kn::RightMin(sa, sb, w, bg, en, lo, best_r.data() + j0, disp_r.data() + j0);
-      wn = kn::SelectWinner(sa, sb, w, bg, en);
+      kn::RightMin(sa, nullptr, w, bg, en, lo, best_row + j0, disp_row + j0);
+      wn = kn::SelectWinner(sa, nullptr, w, bg, en);
     }
     if (wn.index < 0) continue;
     if (wn.second != kern::kInf && 100u * wn.best > uniq * wn.second) continue;
     const int k = wn.index;
     float frac = 0.0f;
     if (k - 1 >= bg && k + 1 < en)
-      frac = subpixel_offset(c.p->fit, sa[k - 1] + sb[k - 1], sa[k] + sb[k], sa[k + 1] + sb[k + 1]);
-    dint[static_cast<std::size_t>(x)] = lo + k;
+      frac = subpixel_offset(fit, sa[k - 1], sa[k], sa[k + 1]);
+    dint_row[x] = lo + k;
     out[x] = static_cast<float>(lo + k) + frac;
   }
   for (int x = 0; x < W; ++x) {
-    const int d = dint[static_cast<std::size_t>(x)];
+    const int d = dint_row[x];
     if (d < 0) continue;
-    const int dr = disp_r[static_cast<std::size_t>(W - 1 - (x - d))];
-    if (dr == kern::kInf || std::abs(dr - d) > c.p->lr_tolerance) out[x] = inf;
+    const int dr = disp_row[W - 1 - (x - d)];
+    if (dr == kern::kInf || std::abs(dr - d) > lr_tolerance) out[x] = inf;
   }
+}
+
+// Sweep k has row y's sums (see SweepContext). The first sweep to get here
+// has them in the volume already; the second adds its own `sums` (n lanes)
+// in and queues the row. Then this thread may select a queued row (see
+// SelectQueue), while the row is likely still in its cache.
+HWY_INLINE void FinishRow(const SweepContext& c, int k, int y, bool first, const std::uint16_t* sums, std::size_t n,
+                          SelectScratch& scratch) {
+  if (first) {
+    (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
+  } else {
+    while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
+    // a + b never exceeds 16 bits (the parameters bound it): a plain add
+    const hn::ScalableTag<std::uint16_t> d;
+    const std::size_t N = hn::Lanes(d);
+    std::uint16_t* v = c.volume + c.win->offset[c.win->index(0, y)];
+    std::size_t i = 0;
+    for (; i + N <= n; i += N) hn::StoreU(hn::Add(hn::LoadU(d, v + i), hn::LoadU(d, sums + i)), d, v + i);
+    for (; i < n; ++i) v[i] = static_cast<std::uint16_t>(v[i] + sums[i]);
+    c.queue->push(y);
+  }
+  if (int q; c.queue->row_swept_and_select(k) && c.queue->pop(q)) SelectRow(c, q, scratch);
+}
+
+// After a sweep (or on a worker beyond the two sweeps): select queued rows
+// until no more can come.
+HWY_INLINE void DrainSelections(const SweepContext& c, SelectScratch& scratch) {
+  c.queue->drain([&](int y) { SelectRow(c, y, scratch); });
 }
 
 }  // namespace sw::core::detail::HWY_NAMESPACE

@@ -42,14 +42,13 @@ void Sweep(const SweepContext& c, int dir) {
   std::vector<std::uint16_t> cost(max_row + kern::kChunk), sums(max_row + kern::kChunk);
   std::vector<std::vector<std::uint16_t>> tmp(4, std::vector<std::uint16_t>(static_cast<std::size_t>(maxw) + 2 * kern::kChunk));
   const std::vector<std::uint16_t> inf_entry(static_cast<std::size_t>(maxw) + 3 * kern::kChunk, kInf);
-  std::vector<int> dint(static_cast<std::size_t>(W));
-  const std::size_t rvlen = static_cast<std::size_t>(W) + maxw + kern::kChunk;
-  std::vector<std::uint16_t> best_r(rvlen), disp_r(rvlen);
+  SelectScratch scratch(W, maxw);
 
   // Row paths: two rows each (previous / current); horizontal: the current row.
   std::vector<PathRow> rows;
   for (int k = 0; k < 2 * npaths; ++k) rows.emplace_back(W, max_row);
 
+  c.queue->sweep_started();
   const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
   const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
   for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
@@ -115,14 +114,18 @@ void Sweep(const SweepContext& c, int dir) {
     }
     // Meet in the middle (see SweepContext).
     const std::size_t n = win.offset[win.index(0, y) + W] - row0;
-    if ((*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0) {
-      std::copy_n(sums.data(), n, c.volume + row0);
-      (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
-    } else {
-      while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
-      SelectRow(c, y, c.volume + row0, sums.data(), dint, best_r, disp_r);
-    }
+    const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
+    if (first) std::copy_n(sums.data(), n, c.volume + row0);
+    FinishRow(c, dir > 0 ? 0 : 1, y, first, sums.data(), n, scratch);
   }
+  c.queue->sweep_done();
+  DrainSelections(c, scratch);
+}
+
+// A worker beyond the two sweeps: selects rows as the sweeps complete them.
+void Select(const SweepContext& c) {
+  SelectScratch scratch(c.win->width, c.win->max_width);
+  DrainSelections(c, scratch);
 }
 
 }  // namespace sw::core::detail::HWY_NAMESPACE
@@ -132,6 +135,7 @@ HWY_AFTER_NAMESPACE();
 namespace sw::core {
 namespace detail {
 HWY_EXPORT(Sweep);
+HWY_EXPORT(Select);
 }  // namespace detail
 
 namespace {
@@ -165,7 +169,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   ex.run(2, [&](int k) { (k == 0 ? cl : cr) = census(k == 0 ? left : right, p.census); });
   if (times) times->emplace_back("census", ms_since(t0));
 
-  detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr};
+  detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr, nullptr};
   for (int g = -255; g <= 255; ++g) {
     const int a = g < 0 ? -g : g;
     const int v = p.adaptive_p2 ? p.p2 * p.p2_gradient / (p.p2_gradient + a) : p.p2;
@@ -173,7 +177,8 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   }
 
   // Two sweeps, concurrently when there are two workers; they meet in the
-  // middle and select each row as soon as both have passed it.
+  // middle, and each row is selected as soon as both have passed it, by
+  // whichever thread is free (workers beyond two only select).
   t0 = Clock::now();
   SgmWorkspace local;
   SgmWorkspace& ws = workspace ? *workspace : local;
@@ -185,9 +190,13 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.claimed = &claimed;
   c.stored = &stored;
   c.out = &disp;
+  detail::SelectQueue queue(win.height);
+  c.queue = &queue;
   const bool slots = p.slot_sweep && win.max_width == kern::kChunk;
-  ex.run(2, [&](int k) {
-    if (slots)
+  ex.run(std::max(2, ex.concurrency()), [&](int k) {
+    if (k >= 2)
+      HWY_DYNAMIC_DISPATCH(detail::Select)(c);
+    else if (slots)
       detail::sweep16(c, k == 0 ? +1 : -1);
     else
       HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1);

@@ -4,6 +4,8 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "kernels.hpp"
@@ -47,10 +49,67 @@ struct Step {
 inline constexpr std::array<Step, 4> kForward8{{{-1, 0}, {-1, -1}, {0, -1}, {1, -1}}};
 inline constexpr std::array<Step, 2> kForward4{{{-1, 0}, {0, -1}}};
 
+// Rows whose sums are complete, waiting for their winners. The row's
+// winners depend only on its sums, so the output does not depend on who
+// selects them, and the queue gives them to whoever has time: a worker
+// beyond the two sweeps, a sweep that has finished, or, while both sweep,
+// the one that is ahead. A thread the host slows down then only sweeps, and
+// the other selects for both.
+class SelectQueue {
+ public:
+  explicit SelectQueue(int rows) : rows_left_{rows, rows} { rows_.reserve(static_cast<std::size_t>(rows)); }
+  void push(int y) {
+    const std::lock_guard lk(mu_);
+    rows_.push_back(y);
+  }
+  bool pop(int& y) {
+    const std::lock_guard lk(mu_);
+    if (head_ == rows_.size()) return false;
+    y = rows_[head_++];
+    return true;
+  }
+  void sweep_started() { started_.fetch_add(1, std::memory_order_acq_rel); }
+  void sweep_done() { done_.fetch_add(1, std::memory_order_acq_rel); }
+  // Sweep k (0 forward, 1 backward) has finished a row. Should it select
+  // one now? Not while another thread drains the queue, nor while it is
+  // behind the other sweep; yes when it sweeps alone (a serial executor).
+  bool row_swept_and_select(int k) {
+    const int mine = rows_left_[k].fetch_sub(1, std::memory_order_acq_rel) - 1;
+    if (draining_.load(std::memory_order_acquire) > 0) return false;
+    const int other = rows_left_[1 - k].load(std::memory_order_acquire);
+    const bool other_running = other > 0 && started_.load(std::memory_order_acquire) == 2;
+    return !other_running || mine <= other;
+  }
+  // Selects queued rows while a sweep is running elsewhere and may queue
+  // more. The last sweep to end finds every row nobody selected yet in the
+  // queue, so leaving early (a serial executor, a late worker) loses nothing.
+  template <class Select>
+  void drain(Select&& select) {
+    draining_.fetch_add(1, std::memory_order_acq_rel);
+    for (int y;;) {
+      if (pop(y)) {
+        select(y);
+      } else if (started_.load(std::memory_order_acquire) > done_.load(std::memory_order_acquire)) {
+        std::this_thread::yield();
+      } else {
+        break;
+      }
+    }
+    draining_.fetch_sub(1, std::memory_order_acq_rel);
+  }
+
+ private:
+  std::mutex mu_;
+  std::vector<int> rows_;
+  std::size_t head_ = 0;
+  std::atomic<int> started_{0}, done_{0}, draining_{0};
+  std::atomic<int> rows_left_[2];
+};
+
 // The two sweeps meet in the middle: for each row, the sweep that finishes
-// it first stores its path sums in the volume; the second adds its own and
-// selects the winners of that row at once. Sums are exact integers, so the
-// result does not depend on which sweep came first.
+// it first stores its path sums in the volume; the second adds its own in
+// and queues the row for selection. Sums are exact integers, so the result
+// does not depend on which sweep came first.
 struct SweepContext {
   const Gray8* left;
   const CensusImage* cl;
@@ -66,14 +125,15 @@ struct SweepContext {
   std::uint16_t* volume;                 // first sweep's sums, by window offset
   std::vector<std::atomic<std::uint8_t>>* claimed;  // per row: some sweep has reached it
   std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume
+  SelectQueue* queue;
   Disparity* out;
 };
 
 // Lanes [begin, end) of pixel (x, window lo, width w) that are real
 // candidates: inside [min_disp, max_disp] and seen by the right camera.
-inline void valid_lanes(const DisparityWindows& win, int x, int lo, int w, int& begin, int& end) {
-  begin = std::max(0, win.min_disp - lo);
-  end = std::min({w, win.max_disp - lo + 1, x - lo + 1});
+inline void valid_lanes(int min_disp, int max_disp, int x, int lo, int w, int& begin, int& end) {
+  begin = std::max(0, min_disp - lo);
+  end = std::min({w, max_disp - lo + 1, x - lo + 1});
   if (end < begin) end = begin;
 }
 

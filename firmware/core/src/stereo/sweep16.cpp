@@ -66,11 +66,10 @@ void SweepRows(const SweepContext& c, int dir) {
   std::vector<std::uint16_t> tmp(static_cast<std::size_t>(kPaths) * 3 * kChunk);
   const std::vector<std::uint16_t> inf_entry(3 * kChunk, kInf);
   const std::uint16_t* start_entry = inf_entry.data() + kChunk;  // path start: L = C
-  std::vector<int> dint(static_cast<std::size_t>(W));
-  const std::size_t rvlen = static_cast<std::size_t>(W) + 2 * kChunk;
-  std::vector<std::uint16_t> best_r(rvlen), disp_r(rvlen);
+  SelectScratch scratch(W, kChunk);
   std::vector<SlotRow> rows(static_cast<std::size_t>(2 * kPaths), SlotRow(W));
 
+  c.queue->sweep_started();
   const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
   const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
   for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
@@ -162,13 +161,10 @@ void SweepRows(const SweepContext& c, int dir) {
                              mins, sum_row + static_cast<std::size_t>(x) * kChunk);
       for (int k = 0; k < kPaths; ++k) out_rows[k]->min[static_cast<std::size_t>(x)] = mins[k];
     }
-    if (first) {
-      (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
-    } else {
-      while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
-      SelectRow(c, y, c.volume + row0, sums.data(), dint, best_r, disp_r);
-    }
+    FinishRow(c, dir > 0 ? 0 : 1, y, first, sums.data(), row_len, scratch);
   }
+  c.queue->sweep_done();
+  DrainSelections(c, scratch);
 }
 
 void Sweep16(const SweepContext& c, int dir) {
