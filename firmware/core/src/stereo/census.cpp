@@ -1,6 +1,9 @@
-// Census transform, SIMD kernel: 32-bit lanes, one pixel per lane; for every
-// window offset, load the neighbours, compare with the centres, shift the
-// bit in. Bit order is that of census_words(), identical to the scalar twin.
+// Census transform, SIMD kernel: one pixel per 8-bit lane. The code's bits
+// are built in four byte planes (bits 0-7, 8-15, 16-23, 24-30), one compare
+// per window offset and lane, and interleaved into 32-bit codes on the
+// store. Bit order is that of census_words(), identical to the scalar twin:
+// the first offset ends up in the highest bit. (One pixel per 32-bit lane,
+// the earlier layout, did a quarter of the work per instruction.)
 #include "census_window.hpp"
 
 #undef HWY_TARGET_INCLUDE
@@ -12,25 +15,49 @@ HWY_BEFORE_NAMESPACE();
 namespace sw::core::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// The bits of offsets [k0, k1) (bit n - 1 - k for offset k) that fall into
+// one byte plane: bit value 1 << ((n - 1 - k) & 7) where neighbour < centre.
+template <class D>
+HWY_INLINE hn::Vec<D> PlaneBits(D d, const std::uint8_t* at, hn::Vec<D> c, const std::ptrdiff_t* off, int k0, int k1,
+                                int n) {
+  const auto zero = hn::Zero(d);
+  auto plane = zero;
+  for (int k = k0; k < k1; ++k) {
+    const auto v = hn::LoadU(d, at + off[k]);
+    // v < c exactly where c - v (saturating) is not zero: u8 has no Lt here
+    const auto not_less = hn::Eq(hn::SaturatedSub(c, v), zero);
+    const auto bit = hn::Set(d, static_cast<std::uint8_t>(1u << ((n - 1 - k) & 7)));
+    plane = hn::Or(plane, hn::IfThenZeroElse(not_less, bit));
+  }
+  return plane;
+}
+
 // One output row of one census word. `centre` points at the padded row of
-// the centre pixels (already offset by rx), `stride` is the padded stride,
-// `out` has room for a whole vector past `width` (Plane's row padding).
+// the centre pixels (already offset by rx), `stride` is the padded stride.
 void CensusRow(const std::uint8_t* centre, std::size_t stride, const detail::Offset* offs, int n_offs,
                int width, std::uint32_t* out) {
-  const hn::ScalableTag<std::uint32_t> d32;
-  const hn::Rebind<std::uint8_t, decltype(d32)> d8;
-  const std::size_t N = hn::Lanes(d32);
-  const auto one = hn::Set(d32, 1u);
-  const auto zero = hn::Zero(d32);
-  for (std::size_t x = 0; x < static_cast<std::size_t>(width); x += N) {
-    const auto c = hn::PromoteTo(d32, hn::LoadU(d8, centre + x));
-    auto code = zero;
-    for (int k = 0; k < n_offs; ++k) {
-      const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(offs[k].dy) * static_cast<std::ptrdiff_t>(stride) + offs[k].dx;
-      const auto v = hn::PromoteTo(d32, hn::LoadU(d8, centre + static_cast<std::ptrdiff_t>(x) + off));
-      code = hn::Or(hn::ShiftLeft<1>(code), hn::IfThenElse(hn::Lt(v, c), one, zero));
-    }
-    hn::StoreU(code, d32, out + x);
+  const hn::CappedTag<std::uint8_t, 32> d8;
+  const std::size_t N = hn::Lanes(d8);
+  std::ptrdiff_t off[32];
+  for (int k = 0; k < n_offs; ++k)
+    off[k] = static_cast<std::ptrdiff_t>(offs[k].dy) * static_cast<std::ptrdiff_t>(stride) + offs[k].dx;
+  // offsets [first(p), first(p + 1)) land in byte plane p
+  auto first = [n_offs](int p) { return std::clamp(n_offs - 8 * p, 0, n_offs); };
+  std::size_t x = 0;
+  for (; x + N <= static_cast<std::size_t>(width); x += N) {
+    const std::uint8_t* at = centre + x;
+    const auto c = hn::LoadU(d8, at);
+    const auto p0 = PlaneBits(d8, at, c, off, first(1), first(0), n_offs);
+    const auto p1 = PlaneBits(d8, at, c, off, first(2), first(1), n_offs);
+    const auto p2 = PlaneBits(d8, at, c, off, first(3), first(2), n_offs);
+    const auto p3 = PlaneBits(d8, at, c, off, first(4), first(3), n_offs);
+    // little-endian bytes of each 32-bit code: plane 0 lowest
+    hn::StoreInterleaved4(p0, p1, p2, p3, d8, reinterpret_cast<std::uint8_t*>(out + x));
+  }
+  for (; x < static_cast<std::size_t>(width); ++x) {  // the row's last partial vector
+    std::uint32_t code = 0;
+    for (int k = 0; k < n_offs; ++k) code = (code << 1) | (centre[static_cast<std::ptrdiff_t>(x) + off[k]] < centre[x] ? 1u : 0u);
+    out[x] = code;
   }
 }
 

@@ -1,5 +1,7 @@
 #include "census_window.hpp"
 
+#include <cstring>
+
 namespace sw::core {
 namespace detail {
 
@@ -9,7 +11,11 @@ Gray8 pad_replicate(const Gray8& img, int rx, int ry) {
     const int sy = std::clamp(y - ry, 0, img.height() - 1);
     const std::uint8_t* s = img.row(sy);
     std::uint8_t* d = out.row(y);
-    for (int x = 0; x < out.width(); ++x) d[x] = s[std::clamp(x - rx, 0, img.width() - 1)];
+    // the row, then its end pixels replicated (a clamped index per pixel
+    // does not vectorise and cost most of the census stage)
+    std::memcpy(d + rx, s, static_cast<std::size_t>(img.width()));
+    std::memset(d, s[0], static_cast<std::size_t>(rx));
+    std::memset(d + rx + img.width(), s[img.width() - 1], static_cast<std::size_t>(rx));
   }
   return out;
 }

@@ -50,15 +50,17 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
   MatchResult r;
   auto t0 = Clock::now();
   std::vector<Gray8> pl{}, pr{};
-  pl.reserve(static_cast<std::size_t>(levels));
-  pr.reserve(static_cast<std::size_t>(levels));
   // Level 0 is full resolution; copies are avoided by pointing at the inputs.
   std::vector<const Gray8*> L{&left}, R{&right};
+  pl.resize(static_cast<std::size_t>(levels) - 1);
+  pr.resize(static_cast<std::size_t>(levels) - 1);
   for (int l = 1; l < levels; ++l) {
-    pl.push_back(downsample2(*L.back()));
-    pr.push_back(downsample2(*R.back()));
-    L.push_back(&pl.back());
-    R.push_back(&pr.back());
+    // the two views side by side
+    ex.run(2, [&](int k) {
+      (k == 0 ? pl : pr)[static_cast<std::size_t>(l) - 1] = downsample2(*(k == 0 ? L : R).back());
+    });
+    L.push_back(&pl[static_cast<std::size_t>(l) - 1]);
+    R.push_back(&pr[static_cast<std::size_t>(l) - 1]);
   }
   r.times.emplace_back("pyramid", ms_since(t0));
 
