@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "stereo/refine_rows.hpp"
+#include "sw/core/util/uninit_vector.hpp"
 
 namespace sw::core {
 namespace {
@@ -24,7 +25,7 @@ constexpr float kEdgeStep = 1.0f;
 
 struct FloatImage {
   int w = 0, h = 0;
-  std::vector<float> v;  // two replicated pixels left and right of each row
+  UninitVector<float> v;  // two replicated pixels left and right of each row (all written by normalised)
   float* row(int y) { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
   const float* row(int y) const { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
 };
@@ -126,10 +127,10 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   });
   lap("images");
   const std::size_t n = static_cast<std::size_t>(W) * H;
-  std::vector<float> start(n);
+  UninitVector<float> start(n);  // both written in full, row by row, below
   // Pixels next to a disparity edge take part neither as a voter nor as a
   // refined value: a window across an edge would blend two surfaces.
-  std::vector<std::uint8_t> use(n, 0);
+  UninitVector<std::uint8_t> use(n);
   parallel_ranges(ex, H, ex.concurrency(), [&](int ya, int yb) {
     for (int y = ya; y < yb; ++y) {
       const float* d = disp.row(y);

@@ -65,7 +65,7 @@ void neighbourhood_bounds(const Disparity& coarse, int r, Executor& ex, std::vec
   const float inf = std::numeric_limits<float>::infinity();
   const int cw = coarse.width(), ch = coarse.height();
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
-  std::vector<float> lo_h(n_c), hi_h(n_c);
+  UninitVector<float> lo_h(n_c), hi_h(n_c);  // written in full below
   parallel_ranges(ex, ch, ex.concurrency(), [&](int ya, int yb) {
     std::vector<float> mn_pad(static_cast<std::size_t>(cw + 2 * r), inf), mx_pad(mn_pad.size(), -inf);
     for (int y = ya; y < yb; ++y) {
@@ -172,8 +172,8 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
 
   // The window depends only on the coarse parent: decide it once per
   // parent, then give it to the (up to) four children.
-  std::vector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);
-  std::vector<std::uint8_t> ch_c(lo_c.size());
+  UninitVector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);  // every parent's, below
+  UninitVector<std::uint8_t> ch_c(lo_c.size());
   parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
   for (int cy = ya; cy < yb; ++cy)
     for (int cx = 0; cx < cw; ++cx) {

@@ -11,6 +11,7 @@
 
 #include "sw/core/image/plane.hpp"
 #include "sw/core/util/executor.hpp"
+#include "sw/core/util/uninit_vector.hpp"
 
 namespace sw::core {
 
@@ -18,9 +19,10 @@ struct DisparityWindows {
   int width = 0, height = 0;
   int min_disp = 0, max_disp = 0;  // the valid range at this level, inclusive
   int max_width = 0;               // widest window, lanes (multiple of 16)
-  std::vector<std::int16_t> lo;        // per pixel, first disparity of its window
-  std::vector<std::uint8_t> chunks;    // per pixel, window width / 16
-  std::vector<std::uint32_t> offset;   // per pixel start in the volume; size W*H + 1
+  // Sized and then written in full by the builders below.
+  UninitVector<std::int16_t> lo;        // per pixel, first disparity of its window
+  UninitVector<std::uint8_t> chunks;    // per pixel, window width / 16
+  UninitVector<std::uint32_t> offset;   // per pixel start in the volume; size W*H + 1
 
   [[nodiscard]] std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
   [[nodiscard]] int w(std::size_t i) const { return 16 * chunks[i]; }
