@@ -84,10 +84,19 @@ def main():
             t_ours, _, _ = run_ours(l, r, OUT / "ours.pfm", 255, a.threads, a.runs)
             t_cv, _, _ = run_opencv(l, r, OUT / "cv_3WAY.pfm", "3WAY", 256, a.threads, a.runs)
             ratios.append((t_ours, t_cv))
-        for nd in (128, 512):
-            out = OUT / "ours.pfm"
-            t, rss, _ = run_ours(l, r, out, nd - 1, a.threads, a.runs)
-            results.append(row(f"syn1456 D={nd}", "stereoweigh", t, rss, score(read_pfm(out), gt, vis), SYN_W, SYN_H, nd))
+        # Growth with the range, alternating D=128 and D=512 for the same
+        # reason; the table shows the first round.
+        growth = []
+        for i in range(a.rounds):
+            times = {}
+            for nd in (128, 512):
+                out = OUT / "ours.pfm"
+                t, rss, _ = run_ours(l, r, out, nd - 1, a.threads, a.runs)
+                times[nd] = t
+                if i == 0:
+                    results.append(row(f"syn1456 D={nd}", "stereoweigh", t, rss, score(read_pfm(out), gt, vis),
+                                       SYN_W, SYN_H, nd))
+            growth.append(times[512] / times[128])
 
     print(f"\nstereoweigh vs OpenCV StereoSGBM, {a.threads} threads each, median of {a.runs} runs "
           f"(time of the compute only; RSS = peak of the whole process)\n")
@@ -99,10 +108,10 @@ def main():
         speed = f"{ref[x['pair']] / x['time_s']:.2f}" if x["pair"] in ref else "-"
         print(f"| {x['pair']} | {x['matcher']} | {1000 * x['time_s']:.1f} | {speed} | {x['rss_mb']:.0f} | "
               f"{x['mde_s']:.0f} | {x['bad1_pct']:.2f} | {x['bad2_pct']:.2f} | {x['mae_px']:.3f} | {x['density_pct']:.1f} |")
-    t128 = next((x["time_s"] for x in results if x["pair"] == "syn1456 D=128"), None)
-    t512 = next((x["time_s"] for x in results if x["pair"] == "syn1456 D=512"), None)
-    if t128 and t512:
-        print(f"\ngrowth 1.6 MP: time(D=512) / time(D=128) = {t512 / t128:.2f}")
+    if not a.quick:
+        gs = sorted(growth)
+        print(f"\ngrowth 1.6 MP: time(D=512) / time(D=128), {a.rounds} alternating rounds: "
+              + ", ".join(f"{g:.2f}" for g in growth) + f"; median {gs[len(gs) // 2]:.2f} (at most 1.3)")
     if not a.quick:
         print(f"\n1.6 MP, D=256, {a.rounds} more rounds of stereoweigh then OpenCV 3WAY (median of {a.runs} each):")
         for t_ours, t_cv in ratios:
