@@ -167,10 +167,6 @@ HWY_INLINE void RightMin(const std::uint16_t* a, const std::uint16_t* b, int w, 
   }
 }
 
-// RightMin, then SelectWinner, of a whole 16-lane window (every lane a
-// candidate) from one load of the sums (b may be null, as for the others):
-// the common case of the slot sweep.
-// Same results as the two kernels with w = 16, begin = 0, end = 16.
 // Per winning lane i: all ones on lanes i-1..i+1, the lanes the uniqueness
 // test leaves out of the second best.
 struct NearMasks {
@@ -183,6 +179,10 @@ struct NearMasks {
 alignas(64) static constexpr NearMasks kNearMaskTable{};
 static constexpr const std::uint16_t (&kNearMask)[kChunk][kChunk] = kNearMaskTable.m;
 
+// RightMin, then SelectWinner, of a whole 16-lane window (every lane a
+// candidate) from one load of the sums (b may be null, as for the others):
+// the common case of the slot sweep.
+// Same results as the two kernels with w = 16, begin = 0, end = 16.
 HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best,
                                std::uint16_t* disp) {
 #if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE

@@ -109,7 +109,7 @@ void SweepRows(const SweepContext& c, int dir) {
     // second adds its sums into it after the row (FinishRow). Fetch it while
     // the paths are computed, a line per two pixels: for the first, ahead of
     // its stores and for writing. (Measured: the second sweep's add and
-    // selection took 6 TSC cycles a pixel less.)
+    // selection took ~5 TSC cycles a pixel less, the first's paths ~2.5.)
     std::uint16_t* const vrow = c.volume + row0;
     constexpr int kAhead = 32;  // pixels
     for (int x = x0; x != x1; x += dir) {
