@@ -11,6 +11,7 @@ add_executable(sw_unit_tests
   unit/test_files.cpp
   unit/test_measure.cpp
   unit/test_pfm_png.cpp
+  unit/test_plane.cpp
   unit/test_serial_port.cpp
   unit/test_simd_target.cpp
   unit/test_capture.cpp

@@ -78,7 +78,7 @@ CensusImage census(const Gray8& img, CensusWindow window) {
   out.words = static_cast<int>(words.size());
   for (std::size_t k = 0; k < words.size(); ++k) {
     Plane<std::uint32_t>& plane = out.w[k];
-    plane.reset(img.width(), img.height());
+    plane.reset(img.width(), img.height(), PlaneInit::kPixelsWritten);  // CensusRow writes every pixel
     for (int y = 0; y < img.height(); ++y) {
       HWY_DYNAMIC_DISPATCH(CensusRow)(padded.row(y + ry) + rx, padded.stride(), words[k].data(),
                                       static_cast<int>(words[k].size()), img.width(), plane.row(y));

@@ -6,7 +6,7 @@ namespace sw::core {
 namespace detail {
 
 Gray8 pad_replicate(const Gray8& img, int rx, int ry) {
-  Gray8 out(img.width() + 2 * rx, img.height() + 2 * ry);
+  Gray8 out(img.width() + 2 * rx, img.height() + 2 * ry, PlaneInit::kPixelsWritten);  // every pixel, below
   for (int y = 0; y < out.height(); ++y) {
     const int sy = std::clamp(y - ry, 0, img.height() - 1);
     const std::uint8_t* s = img.row(sy);

@@ -16,7 +16,7 @@ constexpr int kMinCoarseSize = 48;  // pixels: below this a level has too little
 }  // namespace
 
 Gray8 downsample2(const Gray8& img) {
-  Gray8 out(img.width() / 2, img.height() / 2);
+  Gray8 out(img.width() / 2, img.height() / 2, PlaneInit::kPixelsWritten);  // every pixel, below
   for (int y = 0; y < out.height(); ++y) {
     const std::uint8_t* a = img.row(2 * y);
     const std::uint8_t* b = img.row(2 * y + 1);

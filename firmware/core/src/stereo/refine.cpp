@@ -146,7 +146,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum of
   // squares: d = (sum J^2 d_j - sum J r_j) / sum J^2. An iteration reads
   // `from` and writes `to`, so bands never see each other's updates.
-  Disparity other(W, H);
+  Disparity other(W, H, PlaneInit::kPixelsWritten);  // an iteration writes every pixel of `to`
   const int r = radius, span = 2 * radius + 1;
   for (int it = 0; it < iterations; ++it) {
     const Disparity& from = it % 2 == 0 ? disp : other;

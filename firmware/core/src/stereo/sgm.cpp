@@ -185,7 +185,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   if (ws.volume.size() < win.total() + kern::kChunk) ws.volume = LargeBuffer<std::uint16_t>(win.total() + kern::kChunk);
   std::vector<std::atomic<std::uint8_t>> claimed(static_cast<std::size_t>(win.height));
   std::vector<std::atomic<std::uint8_t>> stored(static_cast<std::size_t>(win.height));
-  Disparity disp(win.width, win.height);
+  Disparity disp(win.width, win.height, PlaneInit::kPixelsWritten);  // SelectRow writes every pixel
   c.volume = ws.volume.data();
   c.claimed = &claimed;
   c.stored = &stored;

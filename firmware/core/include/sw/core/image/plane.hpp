@@ -16,13 +16,20 @@ namespace sw::core {
 
 inline constexpr std::size_t kRowAlignBytes = 64;
 
+// What a fresh plane holds. kPixelsWritten is for a producer that writes
+// every pixel before anything reads one (census, the sweeps' selection, the
+// refinement): zeroing an image-sized buffer it overwrites anyway cost as
+// much as the census itself at 1.6 MP. Row pads and the slack are zeroed
+// either way, so a vector load past a row's end reads defined bytes.
+enum class PlaneInit { kZero, kPixelsWritten };
+
 template <typename T>
 class Plane {
  public:
   Plane() = default;
-  Plane(int width, int height) { reset(width, height); }
+  Plane(int width, int height, PlaneInit init = PlaneInit::kZero) { reset(width, height, init); }
 
-  void reset(int width, int height) {
+  void reset(int width, int height, PlaneInit init = PlaneInit::kZero) {
     width_ = width;
     height_ = height;
     const std::size_t row_bytes = static_cast<std::size_t>(width) * sizeof(T);
@@ -34,7 +41,14 @@ class Plane {
     // one faulted in (and the kernel cleared) fresh pages: measured as a
     // quarter of `measure` at 1.6 MP.
     data_.reset(static_cast<std::uint8_t*>(::operator new[](bytes, std::align_val_t{kRowAlignBytes})));
-    std::memset(static_cast<void*>(data_.get()), 0, bytes);
+    std::uint8_t* b = data_.get();
+    if (init == PlaneInit::kZero) {
+      std::memset(b, 0, bytes);
+      return;
+    }
+    if (padded > row_bytes)
+      for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) std::memset(b + padded * y + row_bytes, 0, padded - row_bytes);
+    std::memset(b + padded * static_cast<std::size_t>(height), 0, kRowAlignBytes);
   }
 
   [[nodiscard]] int width() const { return width_; }
