@@ -175,36 +175,45 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   UninitVector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);  // every parent's, below
   UninitVector<std::uint8_t> ch_c(lo_c.size());
   parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-  for (int cy = ya; cy < yb; ++cy)
-    for (int cx = 0; cx < cw; ++cx) {
-      const std::size_t ci = static_cast<std::size_t>(cy) * cw + cx;
-      int lo, span;
-      if (std::isfinite(lo_n[ci])) {
-        lo = static_cast<int>(std::floor(2.0f * lo_n[ci])) - p.margin;
-        const int hi = static_cast<int>(std::ceil(2.0f * hi_n[ci])) + p.margin;
-        span = hi - lo + 1;
-        if (span > cap) {
-          // A discontinuity wider than the cap: centre on the parent's own
-          // estimate when it has one, else keep the near (background) side.
-          const float own = coarse.at(cx, cy);
-          if (std::isfinite(own)) lo = static_cast<int>(std::floor(2.0f * own)) - cap / 2;
-          span = cap;
+    // Everything the loop reads in locals: through the captures every value
+    // was reloaded for every parent, as the stores below might alias them.
+    const int margin = p.margin, lo_min = min_disp, hi_max = max_disp, full = full_span, widest = cap;
+    for (int cy = ya; cy < yb; ++cy) {
+      const std::size_t row = static_cast<std::size_t>(cy) * cw;
+      const float* mn_row = lo_n.data() + row;
+      const float* mx_row = hi_n.data() + row;
+      const float* own_row = coarse.row(cy);
+      std::int16_t* lo_out = lo_c.data() + row;
+      std::uint8_t* ch_out = ch_c.data() + row;
+      for (int cx = 0; cx < cw; ++cx) {
+        int lo, span;
+        if (std::isfinite(mn_row[cx])) {
+          lo = static_cast<int>(std::floor(2.0f * mn_row[cx])) - margin;
+          const int hi = static_cast<int>(std::ceil(2.0f * mx_row[cx])) + margin;
+          span = hi - lo + 1;
+          if (span > widest) {
+            // A discontinuity wider than the cap: centre on the parent's own
+            // estimate when it has one, else keep the near (background) side.
+            const float own = own_row[cx];
+            if (std::isfinite(own)) lo = static_cast<int>(std::floor(2.0f * own)) - widest / 2;
+            span = widest;
+          }
+        } else if (float wmn, wmx; wide(cx, cy, wmn, wmx), std::isfinite(wmn)) {
+          lo = static_cast<int>(std::floor(2.0f * wmn)) - margin;
+          span = std::min(widest, static_cast<int>(std::ceil(2.0f * wmx)) + margin - lo + 1);
+        } else {
+          lo = lo_min;
+          span = std::min(widest, full);
         }
-      } else if (float wmn, wmx; wide(cx, cy, wmn, wmx), std::isfinite(wmn)) {
-        lo = static_cast<int>(std::floor(2.0f * wmn)) - p.margin;
-        span = std::min(cap, static_cast<int>(std::ceil(2.0f * wmx)) + p.margin - lo + 1);
-      } else {
-        lo = min_disp;
-        span = std::min(cap, full_span);
+        if (full <= widest && span >= full) {
+          lo = lo_min;
+          span = full;
+        }
+        const int c = chunks_for(span);
+        // keep the window inside the valid range where it fits
+        lo_out[cx] = static_cast<std::int16_t>(std::clamp(lo, lo_min, std::max(lo_min, hi_max + 1 - c * kChunk)));
+        ch_out[cx] = static_cast<std::uint8_t>(c);
       }
-      if (full_span <= cap && span >= full_span) {
-        lo = min_disp;
-        span = full_span;
-      }
-      const int c = chunks_for(span);
-      // keep the window inside the valid range where it fits
-      lo_c[ci] = static_cast<std::int16_t>(std::clamp(lo, min_disp, std::max(min_disp, max_disp + 1 - c * kChunk)));
-      ch_c[ci] = static_cast<std::uint8_t>(c);
     }
   });
   parallel_ranges(ex, height, parts, [&](int ya, int yb) {
