@@ -25,7 +25,7 @@ constexpr float kEdgeStep = 1.0f;
 
 struct FloatImage {
   int w = 0, h = 0;
-  UninitVector<float> v;  // two replicated pixels left and right of each row (all written by normalised)
+  UninitVector<float> v;  // two replicated pixels left and right of each row (all written by prepared)
   float* row(int y) { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
   const float* row(int y) const { return v.data() + static_cast<std::size_t>(y) * (w + 4) + 2; }
 };
@@ -36,9 +36,10 @@ void replicate_ends(float* r, int w) {
   r[w] = r[w + 1] = r[w - 1];
 }
 
-FloatImage normalised(const Gray8& img) {
-  // Sums from the histogram: integers, exact in double, so the same mean
-  // and deviation as summing the pixels; then one value per grey level.
+// Grey level -> (g - mean) / deviation of the image. Sums from the
+// histogram: integers, exact in double, so the same mean and deviation as
+// summing the pixels.
+std::array<float, 256> normalisation(const Gray8& img) {
   std::array<std::uint64_t, 256> hist{};
   for (int y = 0; y < img.height(); ++y) {
     const std::uint8_t* r = img.row(y);
@@ -54,32 +55,32 @@ FloatImage normalised(const Gray8& img) {
   const double sd = std::sqrt(std::max(1e-6, ss / n - mean * mean));
   std::array<float, 256> value{};
   for (int g = 0; g < 256; ++g) value[static_cast<std::size_t>(g)] = static_cast<float>((g - mean) / sd);
+  return value;
+}
+
+// The image normalised, then smoothed by the binomial 1-4-6-4-1 (sigma =
+// 1 px), separable, in a fixed order of operations (not cv::GaussianBlur,
+// whose SIMD paths may sum in a different order per architecture). The
+// smoothing takes out the content near the sampling limit, where every
+// interpolant's position error is largest. Each row is normalised into a
+// row buffer and smoothed along from there into the image; the pass down
+// then works in place (a fresh image-sized buffer costs more in page
+// faults here than the filter itself) with copies of the two original rows
+// above the one being written.
+FloatImage prepared(const Gray8& img) {
+  const std::array<float, 256> value = normalisation(img);
   FloatImage f;
   f.w = img.width();
   f.h = img.height();
   f.v.resize(static_cast<std::size_t>(f.w + 4) * f.h);
+  const auto w = static_cast<std::size_t>(f.w);
+  std::vector<float> norm(w + 4), above2(w), above1(w), here(w), out(w);
   for (int y = 0; y < f.h; ++y) {
-    float* r = f.row(y);
     const std::uint8_t* g = img.row(y);
+    float* r = norm.data() + 2;
     for (int x = 0; x < f.w; ++x) r[x] = value[g[x]];
     replicate_ends(r, f.w);
-  }
-  return f;
-}
-
-// Binomial 1-4-6-4-1 (sigma = 1 px) smoothing, separable, fixed order of
-// operations (not cv::GaussianBlur, whose SIMD paths may sum in a different
-// order per architecture). It takes out the content near the sampling
-// limit, where every interpolant's position error is largest. In place (a
-// fresh image-sized buffer costs more in page faults here than the filter
-// itself): rows along through one row buffer, then down with copies of the
-// two original rows above the one being written.
-void smooth(FloatImage& f) {
-  const auto w = static_cast<std::size_t>(f.w);
-  std::vector<float> out(w), above2(w), above1(w), here(w);
-  for (int y = 0; y < f.h; ++y) {
-    refine_rows::smooth_along(f.row(y), f.w, out.data());
-    std::copy_n(out.data(), w, f.row(y));
+    refine_rows::smooth_along(r, f.w, f.row(y));
     replicate_ends(f.row(y), f.w);
   }
   std::copy_n(f.row(0), w, above2.data());
@@ -94,6 +95,7 @@ void smooth(FloatImage& f) {
     std::swap(above2, above1);
     std::swap(above1, here);
   }
+  return f;
 }
 
 // Window sums of one iteration's normal equations, streamed: each band of
@@ -122,8 +124,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   FloatImage il, ir;
   ex.run(2, [&](int k) {
     FloatImage& f = k == 0 ? il : ir;
-    f = normalised(k == 0 ? left : right);
-    smooth(f);
+    f = prepared(k == 0 ? left : right);
   });
   lap("images");
   const std::size_t n = static_cast<std::size_t>(W) * H;
