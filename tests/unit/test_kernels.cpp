@@ -40,6 +40,27 @@ TEST(Kernels, CostWindowMatchesScalar) {
   }
 }
 
+// The slot sweep's kernel for a window with every lane a candidate, held
+// against the scalar twin of the general one called for that case.
+TEST(Kernels, CostFull16MatchesScalar) {
+  Rng r;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int words = r.uniform(1, 2);
+    std::vector<std::uint32_t> a(kChunk + 64), b(kChunk + 64);
+    for (auto& v : a) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    for (auto& v : b) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    const auto l0 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu, l1 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
+    std::vector<std::uint16_t> ref(kChunk + 32, 7), got(kChunk + 32, 7);
+    cost_window_scalar(a.data(), b.data(), l0, l1, words, kChunk, 0, kChunk, ref.data());
+    for_each_target([&] {
+      std::fill(got.begin(), got.end(), 7);
+      cost_full16(a.data(), b.data(), l0, l1, words, got.data());
+      for (int k = 0; k < kChunk; ++k) ASSERT_EQ(got[k], ref[k]) << "lane " << k << " words " << words;
+      for (int k = kChunk; k < kChunk + 32; ++k) ASSERT_EQ(got[k], 7) << "wrote past the window";
+    });
+  }
+}
+
 TEST(Kernels, SelectWinnerMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {

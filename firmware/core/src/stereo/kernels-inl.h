@@ -49,6 +49,26 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   }
 }
 
+// CostWindow of a whole 16-lane window whose lanes are all candidates (the
+// slot sweep's interior pixels), the word count fixed at compile time: no
+// lane mask, no test of the word count per pixel. The same costs as
+// CostWindow with w = 16, valid_begin = 0, valid_end = 16.
+template <int kWords>
+HWY_INLINE void CostFull16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
+                           std::uint32_t left1, std::uint16_t* cost) {
+  const hn::CappedTag<std::uint32_t, kChunk> d32;
+  const hn::RebindToSigned<decltype(d32)> di32;
+  const hn::Rebind<std::uint16_t, decltype(d32)> d16;
+  const std::size_t N = hn::Lanes(d32);
+  const auto l0 = hn::Set(d32, left0);
+  const auto l1 = hn::Set(d32, left1);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kChunk); k += N) {
+    auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0 + k), l0));
+    if constexpr (kWords == 2) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1 + k), l1)));
+    hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost + k);
+  }
+}
+
 // Minimum over the lanes. Highway 1.0.3 reduces 16-bit lanes of a 256-bit
 // vector through 32-bit shuffles; halving first lets x86 use PHMINPOSUW.
 template <class D>

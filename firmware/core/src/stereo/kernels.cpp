@@ -21,6 +21,13 @@ void PixelPathsN(int paths, const std::uint16_t* cost, const std::uint16_t* cons
   else
     PixelPaths<2>(cost, prev, minq, p2, p1, w, out, mins, sum);
 }
+void CostFull16N(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                 int words, std::uint16_t* cost) {
+  if (words == 2)
+    CostFull16<2>(rrev0, rrev1, left0, left1, cost);
+  else
+    CostFull16<1>(rrev0, rrev1, left0, left1, cost);
+}
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -31,10 +38,15 @@ HWY_EXPORT(SelectWinner);
 HWY_EXPORT(RightMin);
 HWY_EXPORT(PixelPathsN);
 HWY_EXPORT(SelectFull16);
+HWY_EXPORT(CostFull16N);
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
   HWY_DYNAMIC_DISPATCH(CostWindow)(rrev0, rrev1, left0, left1, words, w, valid_begin, valid_end, cost);
+}
+void cost_full16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                 int words, std::uint16_t* cost) {
+  HWY_DYNAMIC_DISPATCH(CostFull16N)(rrev0, rrev1, left0, left1, words, cost);
 }
 void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
                  const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out, std::uint16_t* mins,

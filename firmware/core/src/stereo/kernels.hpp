@@ -31,6 +31,10 @@ void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::ui
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
 void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                         std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
+// cost_window of one whole chunk, every lane a candidate (w = kChunk,
+// valid_begin = 0, valid_end = kChunk): the slot sweep's interior pixels.
+void cost_full16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                 int words, std::uint16_t* cost);
 
 // --- one path step (scalar: the definition the fused kernel below meets) --
 // L[d] = C[d] + min(Lq[d], Lq[d-1] + P1, Lq[d+1] + P1, minq + P2) - minq

@@ -31,16 +31,27 @@ namespace kn = sw::core::kern::HWY_NAMESPACE;
 // right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
 // consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
 // invalid anyway.
+// The right census codes of row y reversed into rrev (see RowCosts).
+HWY_INLINE void ReverseRow(const std::uint32_t* codes, int W, std::uint32_t* rrev) {
+  const hn::ScalableTag<std::uint32_t> d;
+  const int N = static_cast<int>(hn::Lanes(d));
+  int x = 0;
+  for (; x + N <= W; x += N) hn::StoreU(hn::Reverse(d, hn::LoadU(d, codes + x)), d, rrev + (W - x - N));
+  for (; x < W; ++x) rrev[W - 1 - x] = codes[x];
+}
+
+HWY_INLINE void ReverseRows(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                            std::vector<std::uint32_t>& rrev1) {
+  const int W = c.win->width;
+  ReverseRow(c.cr->w[0].row(y), W, rrev0.data());
+  if (c.cl->words == 2) ReverseRow(c.cr->w[1].row(y), W, rrev1.data());
+}
+
 HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                          std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
   const DisparityWindows& win = *c.win;
   const int W = win.width, words = c.cl->words;
-  const std::uint32_t* cr0 = c.cr->w[0].row(y);
-  const std::uint32_t* cr1 = words == 2 ? c.cr->w[1].row(y) : nullptr;
-  for (int x = 0; x < W; ++x) {
-    rrev0[static_cast<std::size_t>(W - 1 - x)] = cr0[x];
-    if (cr1) rrev1[static_cast<std::size_t>(W - 1 - x)] = cr1[x];
-  }
+  ReverseRows(c, y, rrev0, rrev1);
   const std::uint32_t* cl0 = c.cl->w[0].row(y);
   const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
   // The row's arrays in locals: through the DisparityWindows they were
@@ -58,6 +69,37 @@ HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t
     valid_lanes(min_disp, max_disp, x, lo, w, b, e);
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
     kn::CostWindow(r0 + j, r1 + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e, cost + (off_row[x] - off_row[0]));
+  }
+}
+
+// RowCosts of a level whose windows are all one chunk wide (the slot
+// sweep): pixel x's costs at kChunk x; a window whose lanes are all
+// candidates, as all are away from the left border and the range's ends,
+// takes the kernel without a lane mask.
+template <int kWords>
+HWY_INLINE void RowCosts16(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                           std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
+  const DisparityWindows& win = *c.win;
+  const int W = win.width;
+  ReverseRows(c, y, rrev0, rrev1);
+  const std::uint32_t* cl0 = c.cl->w[0].row(y);
+  const std::uint32_t* cl1 = kWords == 2 ? c.cl->w[1].row(y) : nullptr;
+  const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
+  const std::uint32_t* r0 = rrev0.data();
+  const std::uint32_t* r1 = rrev1.data();
+  const int min_disp = win.min_disp, max_disp = win.max_disp;
+  constexpr int kW = kern::kChunk;
+  for (int x = 0; x < W; ++x) {
+    const int lo = lo_row[x];
+    int b, e;
+    valid_lanes(min_disp, max_disp, x, lo, kW, b, e);
+    const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
+    std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
+    const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
+    if (b == 0 && e == kW)
+      kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
+    else
+      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kW, b, e, out);
   }
 }
 
