@@ -82,18 +82,25 @@ TEST(Refine, WindowSumsAndRowSumsMatchScalar) {
     const int w = r.pick(1, 90), rad = r.pick(1, 4);
     std::vector<float> in(static_cast<std::size_t>(w + 2 * rad));
     for (auto& v : in) v = r.uniform(-1e3f, 1e3f) * (r.pick(0, 3) == 0 ? 1e-4f : 1.0f);
-    std::vector<float> want(static_cast<std::size_t>(w)), acc0(static_cast<std::size_t>(w));
+    std::vector<float> want(static_cast<std::size_t>(w));
     window_sum_scalar(in.data(), rad, 0, w, want.data());
-    for (auto& v : acc0) v = r.uniform(-10.0f, 10.0f);
-    std::vector<float> acc_want = acc0;
-    add_scalar(in.data(), 0, w, acc_want.data());
+    // 1 to 7 rows, as many as a window's rows inside the image
+    const int n_rows = r.pick(1, 7);
+    std::vector<std::vector<float>> rows(static_cast<std::size_t>(n_rows), std::vector<float>(static_cast<std::size_t>(w)));
+    std::vector<const float*> row_ptrs;
+    for (auto& row : rows) {
+      for (auto& v : row) v = r.uniform(-1e3f, 1e3f) * (r.pick(0, 3) == 0 ? 1e-4f : 1.0f);
+      row_ptrs.push_back(row.data());
+    }
+    std::vector<float> sum_want(static_cast<std::size_t>(w));
+    sum_rows_scalar(row_ptrs.data(), n_rows, 0, w, sum_want.data());
     for_each_target([&] {
       std::vector<float> got(static_cast<std::size_t>(w), 9.0f);
       window_sum(in.data(), w, rad, got.data());
       expect_same_bits(got, want, "window sum");
-      std::vector<float> acc = acc0;
-      add_row(in.data(), w, acc.data());
-      expect_same_bits(acc, acc_want, "row sum");
+      std::vector<float> sum(static_cast<std::size_t>(w), 9.0f);
+      sum_rows(row_ptrs.data(), n_rows, w, sum.data());
+      expect_same_bits(sum, sum_want, "row sum");
     });
   }
 }

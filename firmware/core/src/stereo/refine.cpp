@@ -157,6 +157,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       Terms raw(Wp);                                     // one row, r zeros each side
       std::vector<Terms> ring(static_cast<std::size_t>(span), Terms(static_cast<std::size_t>(W)));
       Terms acc(static_cast<std::size_t>(W));
+      std::vector<const float*> rows_rj(static_cast<std::size_t>(span)), rows_jj(rows_rj.size()), rows_jjd(rows_rj.size());
       const int first = std::max(0, y0 - r), last = std::min(H - 1, y1 - 1 + r);
       for (int yy = first; yy <= last; ++yy) {
         // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
@@ -171,16 +172,15 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
         for (int yo = std::max(y, y0); yo <= (yy == last ? y1 - 1 : y); ++yo) {
           // rows yo-r .. yo+r inside the image, top to bottom
           const int a = std::max(0, yo - r), b = std::min(H - 1, yo + r);
-          const Terms& top = ring[static_cast<std::size_t>(a % span)];
-          std::copy(top.rj.begin(), top.rj.end(), acc.rj.begin());
-          std::copy(top.jj.begin(), top.jj.end(), acc.jj.begin());
-          std::copy(top.jjd.begin(), top.jjd.end(), acc.jjd.begin());
-          for (int k = a + 1; k <= b; ++k) {
+          for (int k = a; k <= b; ++k) {
             const Terms& t = ring[static_cast<std::size_t>(k % span)];
-            refine_rows::add_row(t.rj.data(), W, acc.rj.data());
-            refine_rows::add_row(t.jj.data(), W, acc.jj.data());
-            refine_rows::add_row(t.jjd.data(), W, acc.jjd.data());
+            rows_rj[k - a] = t.rj.data();
+            rows_jj[k - a] = t.jj.data();
+            rows_jjd[k - a] = t.jjd.data();
           }
+          refine_rows::sum_rows(rows_rj.data(), b - a + 1, W, acc.rj.data());
+          refine_rows::sum_rows(rows_jj.data(), b - a + 1, W, acc.jj.data());
+          refine_rows::sum_rows(rows_jjd.data(), b - a + 1, W, acc.jjd.data());
           refine_rows::update_row({from.row(yo), use.data() + static_cast<std::size_t>(yo) * W,
                                    start.data() + static_cast<std::size_t>(yo) * W, acc.rj.data(), acc.jj.data(),
                                    acc.jjd.data(), kMinHessian, kMaxStep, to.row(yo)},

@@ -62,8 +62,12 @@ void window_sum_scalar(const float* in, int r, int x0, int x1, float* out) {
   }
 }
 
-void add_scalar(const float* t, int x0, int x1, float* acc) {
-  for (int x = x0; x < x1; ++x) acc[x] += t[x];
+void sum_rows_scalar(const float* const* rows, int n, int x0, int x1, float* out) {
+  for (int x = x0; x < x1; ++x) {
+    float s = rows[0][x];
+    for (int k = 1; k < n; ++k) s += rows[k][x];
+    out[x] = s;
+  }
 }
 
 void update_scalar(const Update& u, int x0, int x1) {
@@ -169,12 +173,16 @@ void WindowSum(const float* in, int w, int r, float* out) {
   window_sum_scalar(in, r, x, w, out);
 }
 
-void AddRow(const float* t, int w, float* acc) {
+void SumRows(const float* const* rows, int n, int w, float* out) {
   const DF df;
   const int N = static_cast<int>(hn::Lanes(df));
   int x = 0;
-  for (; x + N <= w; x += N) hn::StoreU(hn::Add(hn::LoadU(df, acc + x), hn::LoadU(df, t + x)), df, acc + x);
-  add_scalar(t, x, w, acc);
+  for (; x + N <= w; x += N) {
+    auto s = hn::LoadU(df, rows[0] + x);
+    for (int k = 1; k < n; ++k) s = hn::Add(s, hn::LoadU(df, rows[k] + x));
+    hn::StoreU(s, df, out + x);
+  }
+  sum_rows_scalar(rows, n, x, w, out);
 }
 
 void UpdateRow(const Update& u, int w) {
@@ -253,7 +261,7 @@ HWY_AFTER_NAMESPACE();
 namespace sw::core::refine_rows {
 HWY_EXPORT(Terms);
 HWY_EXPORT(WindowSum);
-HWY_EXPORT(AddRow);
+HWY_EXPORT(SumRows);
 HWY_EXPORT(UpdateRow);
 HWY_EXPORT(Edges);
 HWY_EXPORT(SmoothAlong);
@@ -264,7 +272,7 @@ void terms(const float* il, const float* ir, int w, const float* d, const std::u
   HWY_DYNAMIC_DISPATCH(Terms)(il, ir, w, d, use, rj, jj, jjd);
 }
 void window_sum(const float* in, int w, int r, float* out) { HWY_DYNAMIC_DISPATCH(WindowSum)(in, w, r, out); }
-void add_row(const float* t, int w, float* acc) { HWY_DYNAMIC_DISPATCH(AddRow)(t, w, acc); }
+void sum_rows(const float* const* rows, int n, int w, float* out) { HWY_DYNAMIC_DISPATCH(SumRows)(rows, n, w, out); }
 void update_row(const Update& u, int w) { HWY_DYNAMIC_DISPATCH(UpdateRow)(u, w); }
 void edges(const float* up, const float* d, const float* dn, int w, float step, std::uint8_t* use) {
   HWY_DYNAMIC_DISPATCH(Edges)(up, d, dn, w, step, use);

@@ -20,9 +20,10 @@ void terms_scalar(const float* il, const float* ir, int w, int x0, int x1, const
 void window_sum(const float* in, int w, int r, float* out);
 void window_sum_scalar(const float* in, int r, int x0, int x1, float* out);
 
-// acc[x] += t[x].
-void add_row(const float* t, int w, float* acc);
-void add_scalar(const float* t, int x0, int x1, float* acc);
+// out[x] = rows[0][x] + rows[1][x] + ... + rows[n-1][x], added in that
+// order (one pass: the window's rows are read once and the sum stored once).
+void sum_rows(const float* const* rows, int n, int w, float* out);
+void sum_rows_scalar(const float* const* rows, int n, int x0, int x1, float* out);
 
 // One row of the update: dout = clamp((jjd - rj) / jj, start -+ max_step)
 // where use and jj >= min_hessian, else din.
