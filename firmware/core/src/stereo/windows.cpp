@@ -158,15 +158,17 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
       mx = hi_w[static_cast<std::size_t>(cy) * cw + cx];
       return;
     }
+    // Without a branch on each value (estimates are finite or +inf, and +inf
+    // never lowers the min), so the rows' loops vectorise.
     mn = inf;
     mx = -inf;
+    const int x0 = std::max(0, cx - rw), x1 = std::min(cw - 1, cx + rw);
     for (int yy = std::max(0, cy - rw); yy <= std::min(ch - 1, cy + rw); ++yy) {
       const float* row = coarse.row(yy);
-      for (int xx = std::max(0, cx - rw); xx <= std::min(cw - 1, cx + rw); ++xx)
-        if (row[xx] != inf) {
-          mn = std::min(mn, row[xx]);
-          mx = std::max(mx, row[xx]);
-        }
+      for (int xx = x0; xx <= x1; ++xx) {
+        mn = std::min(mn, row[xx]);
+        mx = std::max(mx, row[xx] == inf ? -inf : row[xx]);
+      }
     }
   };
 
