@@ -70,9 +70,20 @@ HWY_INLINE void CostFull16(const std::uint32_t* rrev0, const std::uint32_t* rrev
 }
 
 // Minimum over the lanes. Highway 1.0.3 reduces 16-bit lanes of a 256-bit
-// vector through 32-bit shuffles; halving first lets x86 use PHMINPOSUW.
+// vector through 32-bit shuffles; halving first lets x86 use PHMINPOSUW,
+// whose lane 0 is read directly (Highway's MinOfLanes broadcasts it to
+// every lane first, two shuffles that GetLane then undoes).
 template <class D>
 HWY_INLINE std::uint16_t MinLane(D d, hn::Vec<D> v) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_SSE4
+  if constexpr (hn::MaxLanes(D()) == 16) {
+    const hn::Half<D> dh;
+    return static_cast<std::uint16_t>(
+        _mm_cvtsi128_si32(_mm_minpos_epu16(hn::Min(hn::LowerHalf(dh, v), hn::UpperHalf(dh, v)).raw)));
+  } else if constexpr (hn::MaxLanes(D()) == 8) {
+    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(v.raw)));
+  }
+#endif
 #if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
   if constexpr (hn::MaxLanes(D()) > 8) {
     const hn::Half<D> dh;

@@ -145,27 +145,29 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) 
     int bg, en;
     valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
     const std::uint16_t* sa = a + (off_row[x] - row0);
-    dint_row[x] = -1;
-    out[x] = inf;
-    if (bg >= en) continue;
-    // reversed right-view arrays (j = W-1-xr), padded past xr < 0
-    const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
-    kern::Winner wn;
-    if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
-      // the common case: one load of the sums for both views
-      wn = kn::SelectFull16(sa, nullptr, lo, best_row + j0, disp_row + j0);
-    } else {
-      kn::RightMin(sa, nullptr, w, bg, en, lo, best_row + j0, disp_row + j0);
-      wn = kn::SelectWinner(sa, nullptr, w, bg, en);
+    int d = -1;  // invalid unless a unique winner is found
+    float v = inf;
+    if (bg < en) {
+      // reversed right-view arrays (j = W-1-xr), padded past xr < 0
+      const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
+      kern::Winner wn;
+      if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
+        // the common case: one load of the sums for both views
+        wn = kn::SelectFull16(sa, nullptr, lo, best_row + j0, disp_row + j0);
+      } else {
+        kn::RightMin(sa, nullptr, w, bg, en, lo, best_row + j0, disp_row + j0);
+        wn = kn::SelectWinner(sa, nullptr, w, bg, en);
+      }
+      if (wn.index >= 0 && (wn.second == kern::kInf || 100u * wn.best <= uniq * wn.second)) {
+        const int k = wn.index;
+        float frac = 0.0f;
+        if (k - 1 >= bg && k + 1 < en) frac = subpixel_offset(fit, sa[k - 1], sa[k], sa[k + 1]);
+        d = lo + k;
+        v = static_cast<float>(lo + k) + frac;
+      }
     }
-    if (wn.index < 0) continue;
-    if (wn.second != kern::kInf && 100u * wn.best > uniq * wn.second) continue;
-    const int k = wn.index;
-    float frac = 0.0f;
-    if (k - 1 >= bg && k + 1 < en)
-      frac = subpixel_offset(fit, sa[k - 1], sa[k], sa[k + 1]);
-    dint_row[x] = lo + k;
-    out[x] = static_cast<float>(lo + k) + frac;
+    dint_row[x] = d;
+    out[x] = v;
   }
   for (int x = 0; x < W; ++x) {
     const int d = dint_row[x];
