@@ -91,15 +91,18 @@ HWY_INLINE void RowCosts16(const SweepContext& c, int y, std::vector<std::uint32
   constexpr int kW = kern::kChunk;
   for (int x = 0; x < W; ++x) {
     const int lo = lo_row[x];
-    int b, e;
-    valid_lanes(min_disp, max_disp, x, lo, kW, b, e);
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
     std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
     const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
-    if (b == 0 && e == kW)
+    // every lane a candidate, as valid_lanes would find: min_disp <= lo and
+    // lo + 15 <= min(max_disp, x)
+    if (lo >= min_disp && lo + (kW - 1) <= std::min(max_disp, x)) {
       kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
-    else
+    } else {
+      int b, e;
+      valid_lanes(min_disp, max_disp, x, lo, kW, b, e);
       kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kW, b, e, out);
+    }
   }
 }
 
