@@ -118,8 +118,11 @@ struct SelectScratch {
 };
 
 // Winners of row y from its complete sums in the volume, the right-view
-// winners from the same sums, and the left-right check.
-HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) {
+// winners from the same sums, and the left-right check. kSlots: every
+// window of the level is one chunk (the slot sweep's levels), so pixel x's
+// sums are at kChunk x and no width or offset is read per pixel.
+template <bool kSlots>
+HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch) {
   const DisparityWindows& win = *c.win;
   const int W = win.width;
   std::vector<std::uint16_t>& best_r = scratch.best_r;
@@ -143,18 +146,36 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) 
   const std::uint16_t* a = c.volume + row0;
   std::uint16_t* best_row = best_r.data();
   std::uint16_t* disp_row = disp_r.data();
+  constexpr int kW = kern::kChunk;
   for (int x = 0; x < W; ++x) {
-    const int lo = lo_row[x], w = kern::kChunk * chunks_row[x];
-    int bg, en;
-    valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
-    const std::uint16_t* sa = a + (off_row[x] - row0);
+    const int lo = lo_row[x];
+    int w, bg, en;
+    const std::uint16_t* sa;
+    bool full;
+    if constexpr (kSlots) {
+      w = kW;
+      sa = a + static_cast<std::size_t>(x) * kW;
+      // every lane a candidate, as valid_lanes would find
+      full = lo >= min_disp && lo + (kW - 1) <= std::min(max_disp, x);
+      if (full) {
+        bg = 0;
+        en = kW;
+      } else {
+        valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
+      }
+    } else {
+      w = kW * chunks_row[x];
+      sa = a + (off_row[x] - row0);
+      valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
+      full = w == kW && bg == 0 && en == kW;
+    }
     int d = -1;  // invalid unless a unique winner is found
     float v = inf;
     if (bg < en) {
       // reversed right-view arrays (j = W-1-xr), padded past xr < 0
       const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
       kern::Winner wn;
-      if (w == kern::kChunk && bg == 0 && en == kern::kChunk) {
+      if (full) {
         // the common case: one load of the sums for both views
         wn = kn::SelectFull16(sa, nullptr, lo, best_row + j0, disp_row + j0);
       } else {
@@ -178,6 +199,13 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) 
     const int dr = disp_row[W - 1 - (x - d)];
     if (dr == kern::kInf || std::abs(dr - d) > lr_tolerance) out[x] = inf;
   }
+}
+
+HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) {
+  if (c.win->max_width == kern::kChunk)
+    SelectRowOf<true>(c, y, scratch);
+  else
+    SelectRowOf<false>(c, y, scratch);
 }
 
 // Sweep k has row y's sums (see SweepContext). The first sweep to get here
