@@ -25,11 +25,29 @@ using DI16 = hn::RebindToSigned<D16>;
 // 32-bit lane indices 0..15, loaded (Highway 1.0.3's Iota is a scalar loop).
 alignas(64) static constexpr std::int32_t kLaneIndex32[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 
+using D32 = hn::CappedTag<std::uint32_t, kChunk>;
+
+// Hamming costs of one vector of candidates: popcount(left ^ right) of the
+// first census word, plus that of the second when there are two.
+HWY_INLINE hn::Vec<D32> Hamming(const std::uint32_t* rrev0, const std::uint32_t* rrev1, hn::Vec<D32> l0,
+                                hn::Vec<D32> l1, bool two_words) {
+  const D32 d32;
+  auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0), l0));
+  if (two_words) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1), l1)));
+  return c;
+}
+
+// One vector of costs stored as 16-bit lanes.
+HWY_INLINE void StoreCosts(hn::Vec<D32> c, std::uint16_t* cost) {
+  const hn::RebindToSigned<D32> di32;
+  const hn::Rebind<std::uint16_t, D32> d16;
+  hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost);
+}
+
 HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                 int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
-  const hn::CappedTag<std::uint32_t, kChunk> d32;
-  const hn::RebindToSigned<decltype(d32)> di32;
-  const hn::Rebind<std::uint16_t, decltype(d32)> d16;
+  const D32 d32;
+  const hn::RebindToSigned<D32> di32;
   const std::size_t N = hn::Lanes(d32);
   const auto l0 = hn::Set(d32, left0);
   const auto l1 = hn::Set(d32, left1);
@@ -41,11 +59,9 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   auto k_idx = hn::Load(di32, kLaneIndex32);
   const auto step = hn::Set(di32, static_cast<std::int32_t>(N));
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N, k_idx = hn::Add(k_idx, step)) {
-    auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0 + k), l0));
-    if (words == 2) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1 + k), l1)));
     const auto inside = hn::And(hn::Gt(k_idx, first_out), hn::Lt(k_idx, end));
-    c = hn::IfThenElse(hn::RebindMask(d32, inside), c, outside);
-    hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost + k);
+    StoreCosts(hn::IfThenElse(hn::RebindMask(d32, inside), Hamming(rrev0 + k, rrev1 + k, l0, l1, words == 2), outside),
+               cost + k);
   }
 }
 
@@ -56,17 +72,10 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
 template <int kWords>
 HWY_INLINE void CostFull16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                            std::uint32_t left1, std::uint16_t* cost) {
-  const hn::CappedTag<std::uint32_t, kChunk> d32;
-  const hn::RebindToSigned<decltype(d32)> di32;
-  const hn::Rebind<std::uint16_t, decltype(d32)> d16;
-  const std::size_t N = hn::Lanes(d32);
-  const auto l0 = hn::Set(d32, left0);
-  const auto l1 = hn::Set(d32, left1);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(kChunk); k += N) {
-    auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0 + k), l0));
-    if constexpr (kWords == 2) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1 + k), l1)));
-    hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost + k);
-  }
+  const D32 d32;
+  const auto l0 = hn::Set(d32, left0), l1 = hn::Set(d32, left1);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kChunk); k += hn::Lanes(d32))
+    StoreCosts(Hamming(rrev0 + k, rrev1 + k, l0, l1, kWords == 2), cost + k);
 }
 
 // Minimum over the lanes. Highway 1.0.3 reduces 16-bit lanes of a 256-bit
