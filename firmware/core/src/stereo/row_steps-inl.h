@@ -25,12 +25,6 @@ namespace sw::core::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 namespace kn = sw::core::kern::HWY_NAMESPACE;
 
-// The matching costs of row y's windows into `cost` (laid out like the
-// volume row). rrev0/rrev1 (length >= W + max_disp + max_width + 2 chunks)
-// receive the right census codes of the row reversed, rrev[j] =
-// right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
-// consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
-// invalid anyway.
 // The right census codes of row y reversed into rrev (see RowCosts).
 HWY_INLINE void ReverseRow(const std::uint32_t* codes, int W, std::uint32_t* rrev) {
   const hn::ScalableTag<std::uint32_t> d;
@@ -47,6 +41,12 @@ HWY_INLINE void ReverseRows(const SweepContext& c, int y, std::vector<std::uint3
   if (c.cl->words == 2) ReverseRow(c.cr->w[1].row(y), W, rrev1.data());
 }
 
+// The matching costs of row y's windows into `cost` (laid out like the
+// volume row). rrev0/rrev1 (length >= W + max_disp + max_width + 2 chunks)
+// receive the right census codes of the row reversed, rrev[j] =
+// right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
+// consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
+// invalid anyway.
 HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                          std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
   const DisparityWindows& win = *c.win;
@@ -94,9 +94,7 @@ HWY_INLINE void RowCosts16(const SweepContext& c, int y, std::vector<std::uint32
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
     std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
     const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
-    // every lane a candidate, as valid_lanes would find: min_disp <= lo and
-    // lo + 15 <= min(max_disp, x)
-    if (lo >= min_disp && lo + (kW - 1) <= std::min(max_disp, x)) {
+    if (all_lanes_valid(min_disp, max_disp, x, lo)) {
       kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
     } else {
       int b, e;
@@ -155,8 +153,7 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
     if constexpr (kSlots) {
       w = kW;
       sa = a + static_cast<std::size_t>(x) * kW;
-      // every lane a candidate, as valid_lanes would find
-      full = lo >= min_disp && lo + (kW - 1) <= std::min(max_disp, x);
+      full = all_lanes_valid(min_disp, max_disp, x, lo);
       if (full) {
         bg = 0;
         en = kW;

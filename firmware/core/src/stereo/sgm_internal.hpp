@@ -137,6 +137,13 @@ inline void valid_lanes(int min_disp, int max_disp, int x, int lo, int w, int& b
   if (end < begin) end = begin;
 }
 
+// Whether every lane of a one-chunk window is a candidate, i.e. whether
+// valid_lanes would give [0, kChunk): min_disp <= lo and
+// lo + kChunk - 1 <= min(max_disp, x).
+inline bool all_lanes_valid(int min_disp, int max_disp, int x, int lo) {
+  return lo >= min_disp && lo + (kern::kChunk - 1) <= std::min(max_disp, x);
+}
+
 // The sweep for levels whose windows are all kChunk wide (sweep16.cpp); the
 // same sums and winners as the general one, with less per-pixel bookkeeping.
 void sweep16(const SweepContext& c, int dir);

@@ -159,7 +159,9 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
       return;
     }
     // Without a branch on each value (estimates are finite or +inf, and +inf
-    // never lowers the min), so the rows' loops vectorise.
+    // never lowers the min): the branch was mispredicted wherever valid and
+    // invalid estimates mix. (The loops do not vectorise: a float min or
+    // max reduction would need -ffast-math.)
     mn = inf;
     mx = -inf;
     const int x0 = std::max(0, cx - rw), x1 = std::min(cw - 1, cx + rw);

@@ -18,9 +18,10 @@ inline constexpr std::size_t kRowAlignBytes = 64;
 
 // What a fresh plane holds. kPixelsWritten is for a producer that writes
 // every pixel before anything reads one (census, the sweeps' selection, the
-// refinement): zeroing an image-sized buffer it overwrites anyway cost as
-// much as the census itself at 1.6 MP. Row pads and the slack are zeroed
-// either way, so a vector load past a row's end reads defined bytes.
+// refinement): zeroing an image-sized buffer it overwrites anyway took a
+// third of the census stage at 1.6 MP (2.5 -> 1.8 ms without). Row pads
+// and the slack are zeroed either way, so a vector load past a row's end
+// reads defined bytes.
 enum class PlaneInit { kZero, kPixelsWritten };
 
 template <typename T>
@@ -47,7 +48,8 @@ class Plane {
       return;
     }
     if (padded > row_bytes)
-      for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) std::memset(b + padded * y + row_bytes, 0, padded - row_bytes);
+      for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y)
+        std::memset(b + padded * y + row_bytes, 0, padded - row_bytes);
     std::memset(b + padded * static_cast<std::size_t>(height), 0, kRowAlignBytes);
   }
 
