@@ -65,16 +65,14 @@ TEST(Kernels, SelectWinnerMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {
     const int w = kChunk * r.uniform(1, 4);
-    std::vector<std::uint16_t> a(w), b(w);
+    std::vector<std::uint16_t> s(w);
     // few distinct values: many ties, so "first index of the minimum" matters
-    const int spread = trial % 2 ? 5 : 30000;
-    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
-    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    const int spread = trial % 2 ? 10 : 60000;
+    for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, spread));
     const int begin = r.uniform(0, w / 2), end = r.uniform(begin, w);
-    const bool two = trial % 3 != 0;
-    const Winner ref = select_winner_scalar(a.data(), two ? b.data() : nullptr, w, begin, end);
+    const Winner ref = select_winner_scalar(s.data(), w, begin, end);
     for_each_target([&] {
-      const Winner got = select_winner(a.data(), two ? b.data() : nullptr, w, begin, end);
+      const Winner got = select_winner(s.data(), w, begin, end);
       ASSERT_EQ(got.best, ref.best);
       ASSERT_EQ(got.index, ref.index);
       ASSERT_EQ(got.second, ref.second);
@@ -108,19 +106,17 @@ TEST(Kernels, RightMinMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {
     const int w = kChunk * r.uniform(1, 4);
-    std::vector<std::uint16_t> a(w), b(w), best0(w + 16), disp0(w + 16);
-    const int spread = trial % 2 ? 6 : 30000;
-    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
-    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
-    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, 2 * spread));
+    std::vector<std::uint16_t> s(w), best0(w + 16), disp0(w + 16);
+    const int spread = trial % 2 ? 12 : 60000;
+    for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, spread));
     for (auto& v : disp0) v = static_cast<std::uint16_t>(r.uniform(0, 4000));
     const int begin = r.uniform(0, w / 2), end = r.uniform(begin, w), lo = r.uniform(0, 3000);
-    const bool two = trial % 3 != 0;
     auto best_ref = best0, disp_ref = disp0;
-    right_min_scalar(a.data(), two ? b.data() : nullptr, w, begin, end, lo, best_ref.data(), disp_ref.data());
+    right_min_scalar(s.data(), w, begin, end, lo, best_ref.data(), disp_ref.data());
     for_each_target([&] {
       auto best = best0, disp = disp0;
-      right_min(a.data(), two ? b.data() : nullptr, w, begin, end, lo, best.data(), disp.data());
+      right_min(s.data(), w, begin, end, lo, best.data(), disp.data());
       ASSERT_EQ(best, best_ref);
       ASSERT_EQ(disp, disp_ref);
     });
@@ -131,19 +127,18 @@ TEST(Kernels, RightMinMatchesScalar) {
 TEST(Kernels, SelectFull16MatchesRightMinThenSelectWinner) {
   Rng r;
   for (int trial = 0; trial < 1000; ++trial) {
-    std::vector<std::uint16_t> a(kChunk), b(kChunk), best0(kChunk), disp0(kChunk);
-    const int spread = trial % 2 ? 6 : 30000;
-    for (auto& v : a) v = static_cast<std::uint16_t>(r.uniform(0, spread));
-    for (auto& v : b) v = static_cast<std::uint16_t>(r.uniform(0, spread));
-    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, 2 * spread));
+    std::vector<std::uint16_t> s(kChunk), best0(kChunk), disp0(kChunk);
+    const int spread = trial % 2 ? 12 : 60000;
+    for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, spread));
+    for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, spread));
     for (auto& v : disp0) v = static_cast<std::uint16_t>(r.uniform(0, 4000));
     const int lo = r.uniform(0, 3000);
     auto best_ref = best0, disp_ref = disp0;
-    right_min_scalar(a.data(), b.data(), kChunk, 0, kChunk, lo, best_ref.data(), disp_ref.data());
-    const Winner ref = select_winner_scalar(a.data(), b.data(), kChunk, 0, kChunk);
+    right_min_scalar(s.data(), kChunk, 0, kChunk, lo, best_ref.data(), disp_ref.data());
+    const Winner ref = select_winner_scalar(s.data(), kChunk, 0, kChunk);
     for_each_target([&] {
       auto best = best0, disp = disp0;
-      const Winner got = select_full16(a.data(), b.data(), lo, best.data(), disp.data());
+      const Winner got = select_full16(s.data(), lo, best.data(), disp.data());
       ASSERT_EQ(got.best, ref.best);
       ASSERT_EQ(got.index, ref.index);
       ASSERT_EQ(got.second, ref.second);

@@ -149,10 +149,9 @@ HWY_INLINE hn::Vec<DI16> LaneIndex(DI16 di, std::size_t k) {
 
 // Sums of the chunk starting at k, +inf on lanes outside [lo, hi).
 template <class V>
-HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* a, const std::uint16_t* b, std::size_t k, int lo, int hi) {
+HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* sums, std::size_t k, int lo, int hi) {
   const DI16 di;
-  auto s = hn::LoadU(d, a + k);
-  if (b) s = hn::Add(s, hn::LoadU(d, b + k));
+  const auto s = hn::LoadU(d, sums + k);
   const auto idx = LaneIndex(di, k);
   // Highway 1.0.3 has no integer Ge/Le on x86: idx >= lo is idx > lo - 1.
   const auto inside = hn::And(hn::Gt(idx, hn::Set(di, static_cast<std::int16_t>(lo - 1))),
@@ -160,17 +159,17 @@ HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* a, const std::uint16_t* b, st
   return hn::IfThenElse(hn::RebindMask(d, inside), s, hn::Set(d, kInf));
 }
 
-HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+HWY_INLINE Winner SelectWinner(const std::uint16_t* s, int w, int begin, int end) {
   const D16 d;
   using V = hn::Vec<D16>;
   const std::size_t N = hn::Lanes(d);
   auto m = hn::Set(d, kInf);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum<V>(d, a, b, k, begin, end));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum<V>(d, s, k, begin, end));
   Winner r{MinLane(d, m), -1, kInf};
   if (r.best == kInf) return r;  // nothing inside [begin, end) is finite
   const auto vbest = hn::Set(d, r.best);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w) && r.index < 0; k += N) {
-    const intptr_t i = hn::FindFirstTrue(d, hn::Eq(MaskedSum<V>(d, a, b, k, begin, end), vbest));
+    const intptr_t i = hn::FindFirstTrue(d, hn::Eq(MaskedSum<V>(d, s, k, begin, end), vbest));
     if (i >= 0) r.index = static_cast<int>(k) + static_cast<int>(i);
   }
   // Second best: the same sums with best-1..best+1 masked out as well.
@@ -181,7 +180,7 @@ HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, i
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
     const auto idx = LaneIndex(di, k);
     const auto near = hn::And(hn::Gt(idx, near_lo), hn::Lt(idx, near_hi));
-    m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum<V>(d, a, b, k, begin, end)));
+    m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum<V>(d, s, k, begin, end)));
   }
   r.second = MinLane(d, m2);
   return r;
@@ -190,13 +189,13 @@ HWY_INLINE Winner SelectWinner(const std::uint16_t* a, const std::uint16_t* b, i
 // Right-view winners from the left-view sums: lane k of this pixel is right
 // pixel x - lo - k, stored reversed at j0 + k (see kernels.hpp). Keeps the
 // smaller sum (strictly) and its disparity lo + k.
-HWY_INLINE void RightMin(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
-                         std::uint16_t* best, std::uint16_t* disp) {
+HWY_INLINE void RightMin(const std::uint16_t* sums, int w, int begin, int end, int lo, std::uint16_t* best,
+                         std::uint16_t* disp) {
   const D16 d;
   using V = hn::Vec<D16>;
   const std::size_t N = hn::Lanes(d);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
-    const auto s = MaskedSum<V>(d, a, b, k, begin, end);
+    const auto s = MaskedSum<V>(d, sums, k, begin, end);
     const auto old = hn::LoadU(d, best + k);
     const auto m = hn::Min(s, old);
     const auto better = hn::Not(hn::Eq(m, old));  // s < old, without unsigned Lt (absent in 1.0.3)
@@ -220,16 +219,14 @@ alignas(64) static constexpr NearMasks kNearMaskTable{};
 static constexpr const std::uint16_t (&kNearMask)[kChunk][kChunk] = kNearMaskTable.m;
 
 // RightMin, then SelectWinner, of a whole 16-lane window (every lane a
-// candidate) from one load of the sums (b may be null, as for the others):
-// the common case of the slot sweep.
+// candidate) from one load of the sums: the common case of the slot sweep.
 // Same results as the two kernels with w = 16, begin = 0, end = 16.
-HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best,
-                               std::uint16_t* disp) {
+HWY_INLINE Winner SelectFull16(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
 #if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
   if constexpr (hn::MaxLanes(D16()) >= static_cast<std::size_t>(kChunk)) {
     const D16 d;
     const DI16 di;
-    const auto s = b ? hn::Add(hn::LoadU(d, a), hn::LoadU(d, b)) : hn::LoadU(d, a);
+    const auto s = hn::LoadU(d, sums);
     const auto old = hn::LoadU(d, best);
     const auto m = hn::Min(s, old);
     const auto better = hn::Not(hn::Eq(m, old));
@@ -244,8 +241,8 @@ HWY_INLINE Winner SelectFull16(const std::uint16_t* a, const std::uint16_t* b, i
     return r;
   }
 #endif
-  RightMin(a, b, kChunk, 0, kChunk, lo, best, disp);
-  return SelectWinner(a, b, kChunk, 0, kChunk);
+  RightMin(sums, kChunk, 0, kChunk, lo, best, disp);
+  return SelectWinner(sums, kChunk, 0, kChunk);
 }
 
 }  // namespace sw::core::kern::HWY_NAMESPACE

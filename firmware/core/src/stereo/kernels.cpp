@@ -53,15 +53,14 @@ void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* cons
                  std::uint16_t* sum) {
   HWY_DYNAMIC_DISPATCH(PixelPathsN)(paths, cost, prev, minq, p2, p1, w, out, mins, sum);
 }
-Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
-  return HWY_DYNAMIC_DISPATCH(SelectWinner)(a, b, w, begin, end);
+Winner select_winner(const std::uint16_t* s, int w, int begin, int end) {
+  return HWY_DYNAMIC_DISPATCH(SelectWinner)(s, w, begin, end);
 }
-void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
-               std::uint16_t* disp) {
-  HWY_DYNAMIC_DISPATCH(RightMin)(a, b, w, begin, end, lo, best, disp);
+void right_min(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  HWY_DYNAMIC_DISPATCH(RightMin)(s, w, begin, end, lo, best, disp);
 }
-Winner select_full16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best, std::uint16_t* disp) {
-  return HWY_DYNAMIC_DISPATCH(SelectFull16)(a, b, lo, best, disp);
+Winner select_full16(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  return HWY_DYNAMIC_DISPATCH(SelectFull16)(s, lo, best, disp);
 }
 }  // namespace sw::core::kern
 #endif

@@ -62,30 +62,29 @@ void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_
                         std::uint16_t* const* out, std::uint16_t* mins, std::uint16_t* sum);
 
 // --- winner take all ---------------------------------------------------
-// Over a + b (b may be null) on lanes [begin, end): the smallest sum, the
+// Over the sums s on lanes [begin, end): the smallest sum, the
 // first lane holding it, and the smallest sum outside best-1..best+1
-// (kInf if none). a + b never exceeds 16 bits (bounded by the parameters).
+// (kInf if none).
 struct Winner {
   std::uint16_t best;
   int index;
   std::uint16_t second;
 };
-Winner select_winner(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end);
-Winner select_winner_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end);
+Winner select_winner(const std::uint16_t* s, int w, int begin, int end);
+Winner select_winner_scalar(const std::uint16_t* s, int w, int begin, int end);
 
 // Right-view winners: lane k of a left pixel with window start lo is right
 // pixel xr = x - lo - k. `best`/`disp` point at that pixel's lane 0 in arrays
 // indexed by j = W - 1 - xr (reversed, so lanes are consecutive). Where the
-// sum (a + b) on a lane in [begin, end) is strictly below best, best and
+// sum s on a lane in [begin, end) is strictly below best, best and
 // disp (= lo + k) are replaced.
-void right_min(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo, std::uint16_t* best,
-               std::uint16_t* disp);
-void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
-                      std::uint16_t* best, std::uint16_t* disp);
+void right_min(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best, std::uint16_t* disp);
+void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best,
+                      std::uint16_t* disp);
 
 // right_min, then select_winner, on a whole window of kChunk lanes
 // (w = kChunk, begin = 0, end = kChunk): the slot sweep's common case in one
-// kernel (b may be null). Its twin is the two scalar kernels in that order.
-Winner select_full16(const std::uint16_t* a, const std::uint16_t* b, int lo, std::uint16_t* best, std::uint16_t* disp);
+// kernel. Its twin is the two scalar kernels in that order.
+Winner select_full16(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp);
 
 }  // namespace sw::core::kern

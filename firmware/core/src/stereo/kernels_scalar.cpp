@@ -52,31 +52,28 @@ void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_
   for (int j = 0; j < paths; ++j) mins[j] = path_step_scalar(cost, prev[j], minq[j], p1, p2[j], w, out[j], sum, j != 0);
 }
 
-Winner select_winner_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end) {
+Winner select_winner_scalar(const std::uint16_t* s, int w, int begin, int end) {
   (void)w;
   Winner r{kInf, -1, kInf};
   for (int k = begin; k < end; ++k) {
-    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
-    if (s < r.best) {
-      r.best = s;
+    if (s[k] < r.best) {
+      r.best = s[k];
       r.index = k;
     }
   }
   for (int k = begin; k < end; ++k) {
     if (k >= r.index - 1 && k <= r.index + 1) continue;
-    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
-    r.second = std::min(r.second, s);
+    r.second = std::min(r.second, s[k]);
   }
   return r;
 }
 
-void right_min_scalar(const std::uint16_t* a, const std::uint16_t* b, int w, int begin, int end, int lo,
-                      std::uint16_t* best, std::uint16_t* disp) {
+void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best,
+                      std::uint16_t* disp) {
   (void)w;
   for (int k = begin; k < end; ++k) {
-    const std::uint16_t s = b ? static_cast<std::uint16_t>(a[k] + b[k]) : a[k];
-    if (s < best[k]) {
-      best[k] = s;
+    if (s[k] < best[k]) {
+      best[k] = s[k];
       disp[k] = static_cast<std::uint16_t>(lo + k);
     }
   }

@@ -174,10 +174,10 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
       kern::Winner wn;
       if (full) {
         // the common case: one load of the sums for both views
-        wn = kn::SelectFull16(sa, nullptr, lo, best_row + j0, disp_row + j0);
+        wn = kn::SelectFull16(sa, lo, best_row + j0, disp_row + j0);
       } else {
-        kn::RightMin(sa, nullptr, w, bg, en, lo, best_row + j0, disp_row + j0);
-        wn = kn::SelectWinner(sa, nullptr, w, bg, en);
+        kn::RightMin(sa, w, bg, en, lo, best_row + j0, disp_row + j0);
+        wn = kn::SelectWinner(sa, w, bg, en);
       }
       if (wn.index >= 0 && (wn.second == kern::kInf || 100u * wn.best <= uniq * wn.second)) {
         const int k = wn.index;
