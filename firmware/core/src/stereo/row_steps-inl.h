@@ -46,14 +46,19 @@ HWY_INLINE void ReverseRows(const SweepContext& c, int y, std::vector<std::uint3
 // receive the right census codes of the row reversed, rrev[j] =
 // right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
 // consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
-// invalid anyway.
-HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
-                         std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
+// invalid anyway. kSlots: every window of the level is one chunk (the slot
+// sweep's levels), so pixel x's costs are at kChunk x, no width or offset
+// is read, and a window whose lanes are all candidates (all away from the
+// left border and the range's ends) takes the kernel without a lane mask.
+// kWords: census words per pixel, fixed at compile time.
+template <bool kSlots, int kWords>
+HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                           std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
   const DisparityWindows& win = *c.win;
-  const int W = win.width, words = c.cl->words;
+  const int W = win.width;
   ReverseRows(c, y, rrev0, rrev1);
   const std::uint32_t* cl0 = c.cl->w[0].row(y);
-  const std::uint32_t* cl1 = words == 2 ? c.cl->w[1].row(y) : nullptr;
+  const std::uint32_t* cl1 = kWords == 2 ? c.cl->w[1].row(y) : nullptr;
   // The row's arrays in locals: through the DisparityWindows they were
   // reloaded for every pixel, as the cost stores might alias them.
   const std::size_t i0 = win.index(0, y);
@@ -63,45 +68,36 @@ HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t
   const std::uint32_t* r0 = rrev0.data();
   const std::uint32_t* r1 = rrev1.data();
   const int min_disp = win.min_disp, max_disp = win.max_disp;
-  for (int x = 0; x < W; ++x) {
-    const int lo = lo_row[x], w = kern::kChunk * chunks_row[x];
-    int b, e;
-    valid_lanes(min_disp, max_disp, x, lo, w, b, e);
-    const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
-    kn::CostWindow(r0 + j, r1 + j, cl0[x], cl1 ? cl1[x] : 0, words, w, b, e, cost + (off_row[x] - off_row[0]));
-  }
-}
-
-// RowCosts of a level whose windows are all one chunk wide (the slot
-// sweep): pixel x's costs at kChunk x; a window whose lanes are all
-// candidates, as all are away from the left border and the range's ends,
-// takes the kernel without a lane mask.
-template <int kWords>
-HWY_INLINE void RowCosts16(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
-                           std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
-  const DisparityWindows& win = *c.win;
-  const int W = win.width;
-  ReverseRows(c, y, rrev0, rrev1);
-  const std::uint32_t* cl0 = c.cl->w[0].row(y);
-  const std::uint32_t* cl1 = kWords == 2 ? c.cl->w[1].row(y) : nullptr;
-  const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
-  const std::uint32_t* r0 = rrev0.data();
-  const std::uint32_t* r1 = rrev1.data();
-  const int min_disp = win.min_disp, max_disp = win.max_disp;
   constexpr int kW = kern::kChunk;
   for (int x = 0; x < W; ++x) {
     const int lo = lo_row[x];
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
-    std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
     const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
-    if (all_lanes_valid(min_disp, max_disp, x, lo)) {
-      kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
-    } else {
+    if constexpr (kSlots) {
+      std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
+      if (all_lanes_valid(min_disp, max_disp, x, lo)) {
+        kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
+        continue;
+      }
       int b, e;
       valid_lanes(min_disp, max_disp, x, lo, kW, b, e);
       kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kW, b, e, out);
+    } else {
+      const int w = kW * chunks_row[x];
+      int b, e;
+      valid_lanes(min_disp, max_disp, x, lo, w, b, e);
+      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, w, b, e, cost + (off_row[x] - off_row[0]));
     }
   }
+}
+
+HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                         std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
+  const bool slots = c.win->max_width == kern::kChunk;
+  if (c.cl->words == 2)
+    slots ? RowCostsOf<true, 2>(c, y, rrev0, rrev1, cost) : RowCostsOf<false, 2>(c, y, rrev0, rrev1, cost);
+  else
+    slots ? RowCostsOf<true, 1>(c, y, rrev0, rrev1, cost) : RowCostsOf<false, 1>(c, y, rrev0, rrev1, cost);
 }
 
 // A selecting thread's scratch rows: the integer winners and the reversed

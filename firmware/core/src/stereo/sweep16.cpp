@@ -79,10 +79,7 @@ void SweepRows(const SweepContext& c, int dir) {
     const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
     std::uint16_t* sum_row = first ? c.volume + row0 : sums.data();
 
-    if (c.cl->words == 2)
-      RowCosts16<2>(c, y, rrev0, rrev1, cost.data());
-    else
-      RowCosts16<1>(c, y, rrev0, rrev1, cost.data());
+    RowCosts(c, y, rrev0, rrev1, cost.data());
     const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
 
     const std::uint8_t* img = c.left->row(y);
