@@ -54,11 +54,7 @@ void CensusRow(const std::uint8_t* centre, std::size_t stride, const detail::Off
     // little-endian bytes of each 32-bit code: plane 0 lowest
     hn::StoreInterleaved4(p0, p1, p2, p3, d8, reinterpret_cast<std::uint8_t*>(out + x));
   }
-  for (; x < static_cast<std::size_t>(width); ++x) {  // the row's last partial vector
-    std::uint32_t code = 0;
-    for (int k = 0; k < n_offs; ++k) code = (code << 1) | (centre[static_cast<std::ptrdiff_t>(x) + off[k]] < centre[x] ? 1u : 0u);
-    out[x] = code;
-  }
+  detail::census_row_scalar(centre, stride, offs, n_offs, static_cast<int>(x), width, out);  // the last partial vector
 }
 
 }  // namespace sw::core::HWY_NAMESPACE

@@ -20,6 +20,19 @@ Gray8 pad_replicate(const Gray8& img, int rx, int ry) {
   return out;
 }
 
+void census_row_scalar(const std::uint8_t* centre, std::size_t stride, const Offset* offs, int n_offs, int x0, int x1,
+                       std::uint32_t* out) {
+  for (int x = x0; x < x1; ++x) {
+    const std::uint8_t c = centre[x];
+    std::uint32_t code = 0;
+    for (int k = 0; k < n_offs; ++k) {
+      const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(offs[k].dy) * static_cast<std::ptrdiff_t>(stride) + x + offs[k].dx;
+      code = (code << 1) | (centre[at] < c ? 1u : 0u);
+    }
+    out[x] = code;
+  }
+}
+
 }  // namespace detail
 
 CensusImage census_scalar(const Gray8& img, CensusWindow window) {
@@ -31,14 +44,9 @@ CensusImage census_scalar(const Gray8& img, CensusWindow window) {
   for (std::size_t k = 0; k < words.size(); ++k) {
     Plane<std::uint32_t>& plane = out.w[k];
     plane.reset(img.width(), img.height());
-    for (int y = 0; y < img.height(); ++y) {
-      for (int x = 0; x < img.width(); ++x) {
-        const std::uint8_t c = padded.at(x + rx, y + ry);
-        std::uint32_t code = 0;
-        for (const auto& o : words[k]) code = (code << 1) | (padded.at(x + rx + o.dx, y + ry + o.dy) < c ? 1u : 0u);
-        plane.at(x, y) = code;
-      }
-    }
+    for (int y = 0; y < img.height(); ++y)
+      detail::census_row_scalar(padded.row(y + ry) + rx, padded.stride(), words[k].data(),
+                                static_cast<int>(words[k].size()), 0, img.width(), plane.row(y));
   }
   return out;
 }

@@ -37,4 +37,11 @@ inline int census_radius_y(CensusWindow w) { return w == CensusWindow::k5x5 ? 2 
 // read the same bytes and the kernel never branches on the border.
 Gray8 pad_replicate(const Gray8& img, int rx, int ry);
 
+// Codes of pixels [x0, x1) of one row and one census word, one pixel at a
+// time: the definition the SIMD kernel meets (it finishes a row's tail with
+// it). `centre` points at the padded row of the centre pixels (offset by
+// rx), `stride` is the padded stride.
+void census_row_scalar(const std::uint8_t* centre, std::size_t stride, const Offset* offs, int n_offs, int x0, int x1,
+                       std::uint32_t* out);
+
 }  // namespace sw::core::detail
