@@ -6,6 +6,7 @@ add_executable(sw_unit_tests
   unit/test_kernels.cpp
   unit/test_matcher.cpp
   unit/test_refine.cpp
+  unit/test_windows_rows.cpp
   unit/test_fill_holes.cpp
   unit/test_thread_pool.cpp
   unit/test_files.cpp

@@ -21,6 +21,7 @@ add_library(sw_core STATIC
   src/stereo/sgm.cpp
   src/stereo/sweep16.cpp
   src/stereo/windows.cpp
+  src/stereo/windows_rows.cpp
 )
 target_include_directories(sw_core
   PUBLIC include

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "kernels.hpp"
+#include "windows_rows.hpp"
 
 namespace sw::core {
 namespace {
@@ -152,25 +153,41 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   for (std::size_t i = 0; i < n_c; ++i) lonely += lo_n[i] == inf ? 1 : 0;
   std::vector<float> lo_w, hi_w;
   if (lonely > n_c / 8) neighbourhood_bounds(coarse, rw, ex, lo_w, hi_w);
-  auto wide = [&](int cx, int cy, float& mn, float& mx) {
-    if (!lo_w.empty()) {
-      mn = lo_w[static_cast<std::size_t>(cy) * cw + cx];
-      mx = hi_w[static_cast<std::size_t>(cy) * cw + cx];
-      return;
-    }
-    // Without a branch on each value (estimates are finite or +inf, and +inf
-    // never lowers the min): the branch was mispredicted wherever valid and
-    // invalid estimates mix. (The loops do not vectorise: a float min or
-    // max reduction would need -ffast-math.)
-    mn = inf;
-    mx = -inf;
-    const int x0 = std::max(0, cx - rw), x1 = std::min(cw - 1, cx + rw);
+  // The wider bounds of a coarse row's lonely parents, when the filtered
+  // ones were not worth computing: the (2 rw + 1)-row min and max of each
+  // column the lonely parents' neighbourhoods touch (+inf never lowers the
+  // min; for the max it counts as -inf), then each lonely parent's min and
+  // max over its 2 rw + 1 columns. Min and max are exact in any order: the
+  // same bounds as the filters. (Scanning each lonely parent's whole
+  // neighbourhood took half of the full-resolution windows' time.)
+  auto scan_wide = [&](int cy, const float* mn_row, std::vector<float>& col_mn, std::vector<float>& col_mx,
+                       std::vector<float>& wmn, std::vector<float>& wmx) {
+    int first = cw, last = -1;
+    for (int cx = 0; cx < cw; ++cx)
+      if (mn_row[cx] == inf) {
+        first = std::min(first, cx);
+        last = cx;
+      }
+    if (last < 0) return;
+    const int a = std::max(0, first - rw), b = std::min(cw - 1, last + rw);
+    std::fill(col_mn.begin() + a, col_mn.begin() + b + 1, inf);
+    std::fill(col_mx.begin() + a, col_mx.begin() + b + 1, -inf);
     for (int yy = std::max(0, cy - rw); yy <= std::min(ch - 1, cy + rw); ++yy) {
       const float* row = coarse.row(yy);
-      for (int xx = x0; xx <= x1; ++xx) {
-        mn = std::min(mn, row[xx]);
-        mx = std::max(mx, row[xx] == inf ? -inf : row[xx]);
+      for (int x = a; x <= b; ++x) {
+        col_mn[static_cast<std::size_t>(x)] = std::min(col_mn[static_cast<std::size_t>(x)], row[x]);
+        col_mx[static_cast<std::size_t>(x)] = std::max(col_mx[static_cast<std::size_t>(x)], row[x] == inf ? -inf : row[x]);
       }
+    }
+    for (int cx = first; cx <= last; ++cx) {
+      if (mn_row[cx] != inf) continue;
+      float m = inf, M = -inf;
+      for (int x = std::max(0, cx - rw); x <= std::min(cw - 1, cx + rw); ++x) {
+        m = std::min(m, col_mn[static_cast<std::size_t>(x)]);
+        M = std::max(M, col_mx[static_cast<std::size_t>(x)]);
+      }
+      wmn[static_cast<std::size_t>(cx)] = m;
+      wmx[static_cast<std::size_t>(cx)] = M;
     }
   };
 
@@ -178,46 +195,29 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   // parent, then give it to the (up to) four children.
   UninitVector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);  // every parent's, below
   UninitVector<std::uint8_t> ch_c(lo_c.size());
+  const windows_rows::Rule rule{p.margin, min_disp, max_disp, full_span, cap};
   parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
-    // Everything the loop reads in locals: through the captures every value
-    // was reloaded for every parent, as the stores below might alias them.
-    const int margin = p.margin, lo_min = min_disp, hi_max = max_disp, full = full_span, widest = cap;
+    std::vector<float> wmn_row, wmx_row, col_mn, col_mx;  // scanned wider bounds, when not filtered
+    if (lo_w.empty()) {
+      wmn_row.assign(static_cast<std::size_t>(cw), inf);
+      wmx_row.assign(static_cast<std::size_t>(cw), -inf);
+      col_mn.resize(static_cast<std::size_t>(cw));
+      col_mx.resize(static_cast<std::size_t>(cw));
+    }
     for (int cy = ya; cy < yb; ++cy) {
       const std::size_t row = static_cast<std::size_t>(cy) * cw;
       const float* mn_row = lo_n.data() + row;
-      const float* mx_row = hi_n.data() + row;
-      const float* own_row = coarse.row(cy);
-      std::int16_t* lo_out = lo_c.data() + row;
-      std::uint8_t* ch_out = ch_c.data() + row;
-      for (int cx = 0; cx < cw; ++cx) {
-        int lo, span;
-        if (std::isfinite(mn_row[cx])) {
-          lo = static_cast<int>(std::floor(2.0f * mn_row[cx])) - margin;
-          const int hi = static_cast<int>(std::ceil(2.0f * mx_row[cx])) + margin;
-          span = hi - lo + 1;
-          if (span > widest) {
-            // A discontinuity wider than the cap: centre on the parent's own
-            // estimate when it has one, else keep the near (background) side.
-            const float own = own_row[cx];
-            if (std::isfinite(own)) lo = static_cast<int>(std::floor(2.0f * own)) - widest / 2;
-            span = widest;
-          }
-        } else if (float wmn, wmx; wide(cx, cy, wmn, wmx), std::isfinite(wmn)) {
-          lo = static_cast<int>(std::floor(2.0f * wmn)) - margin;
-          span = std::min(widest, static_cast<int>(std::ceil(2.0f * wmx)) + margin - lo + 1);
-        } else {
-          lo = lo_min;
-          span = std::min(widest, full);
-        }
-        if (full <= widest && span >= full) {
-          lo = lo_min;
-          span = full;
-        }
-        const int c = chunks_for(span);
-        // keep the window inside the valid range where it fits
-        lo_out[cx] = static_cast<std::int16_t>(std::clamp(lo, lo_min, std::max(lo_min, hi_max + 1 - c * kChunk)));
-        ch_out[cx] = static_cast<std::uint8_t>(c);
+      const float *wmn = nullptr, *wmx = nullptr;
+      if (!lo_w.empty()) {
+        wmn = lo_w.data() + row;
+        wmx = hi_w.data() + row;
+      } else {
+        scan_wide(cy, mn_row, col_mn, col_mx, wmn_row, wmx_row);
+        wmn = wmn_row.data();
+        wmx = wmx_row.data();
       }
+      windows_rows::parent_windows(mn_row, hi_n.data() + row, coarse.row(cy), wmn, wmx, cw, rule, lo_c.data() + row,
+                                   ch_c.data() + row);
     }
   });
   parallel_ranges(ex, height, parts, [&](int ya, int yb) {
