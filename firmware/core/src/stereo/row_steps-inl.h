@@ -64,7 +64,7 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
   const std::uint8_t* chunks_row = win.chunks.data() + i0;
-  const std::uint32_t* off_row = win.offset.data() + i0;
+  const std::uint32_t* off_row = kSlots ? nullptr : win.offset.data() + i0;  // none when one chunk each
   const std::uint32_t* r0 = rrev0.data();
   const std::uint32_t* r1 = rrev1.data();
   const int min_disp = win.min_disp, max_disp = win.max_disp;
@@ -126,8 +126,8 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
   const std::uint8_t* chunks_row = win.chunks.data() + i0;
-  const std::uint32_t* off_row = win.offset.data() + i0;
-  const std::uint32_t row0 = off_row[0];
+  const std::uint32_t* off_row = kSlots ? nullptr : win.offset.data() + i0;  // none when one chunk each
+  const std::size_t row0 = win.start(i0);
   const SubpixelFit fit = c.p->fit;
   const int min_disp = win.min_disp, max_disp = win.max_disp;
   const int lr_tolerance = c.p->lr_tolerance;
@@ -214,7 +214,7 @@ HWY_INLINE void FinishRow(const SweepContext& c, int k, int y, bool first, const
     // a + b never exceeds 16 bits (the parameters bound it): a plain add
     const hn::ScalableTag<std::uint16_t> d;
     const std::size_t N = hn::Lanes(d);
-    std::uint16_t* v = c.volume + c.win->offset[c.win->index(0, y)];
+    std::uint16_t* v = c.volume + c.win->start(c.win->index(0, y));
     std::size_t i = 0;
     for (; i + N <= n; i += N) hn::StoreU(hn::Add(hn::LoadU(d, v + i), hn::LoadU(d, sums + i)), d, v + i);
     for (; i < n; ++i) v[i] = static_cast<std::uint16_t>(v[i] + sums[i]);

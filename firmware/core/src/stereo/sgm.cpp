@@ -38,7 +38,7 @@ void Sweep(const SweepContext& c, int dir) {
   std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
   std::size_t max_row = 0;
   for (int y = 0; y < H; ++y)
-    max_row = std::max<std::size_t>(max_row, win.offset[win.index(0, y) + W] - win.offset[win.index(0, y)]);
+    max_row = std::max<std::size_t>(max_row, win.start(win.index(0, y) + W) - win.start(win.index(0, y)));
   std::vector<std::uint16_t> cost(max_row + kern::kChunk), sums(max_row + kern::kChunk);
   std::vector<std::vector<std::uint16_t>> tmp(4, std::vector<std::uint16_t>(static_cast<std::size_t>(maxw) + 2 * kern::kChunk));
   const std::vector<std::uint16_t> inf_entry(static_cast<std::size_t>(maxw) + 3 * kern::kChunk, kInf);
@@ -52,7 +52,7 @@ void Sweep(const SweepContext& c, int dir) {
   const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
   const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
   for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
-    const std::size_t row0 = win.offset[win.index(0, y)];
+    const std::size_t row0 = win.start(win.index(0, y));
     RowCosts(c, y, rrev0, rrev1, cost.data());
     for (int k = 0; k < npaths; ++k) rows[static_cast<std::size_t>(2 * k + parity)].start(win, y);
     const std::uint8_t* img = c.left->row(y);
@@ -62,7 +62,7 @@ void Sweep(const SweepContext& c, int dir) {
     const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
     const std::uint8_t* ch_row = win.chunks.data() + win.index(0, y);
     const std::uint8_t* ch_prev = has_prev_row ? win.chunks.data() + win.index(0, y - dir) : ch_row;
-    const std::uint32_t* off_row = win.offset.data() + win.index(0, y);
+    const std::size_t i0 = win.index(0, y);
     PathRow* out_rows[4];
     PathRow* pred_rows[4];
     for (int k = 0; k < npaths; ++k) {
@@ -104,8 +104,9 @@ void Sweep(const SweepContext& c, int dir) {
         const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
         p2[k] = c.p2_by_step()[g];
       }
-      std::uint16_t* sum_px = sums.data() + (off_row[x] - off_row[0]);
-      const std::uint16_t* cst = cost.data() + (off_row[x] - off_row[0]);
+      const std::size_t at = win.start(i0 + static_cast<std::size_t>(x)) - row0;
+      std::uint16_t* sum_px = sums.data() + at;
+      const std::uint16_t* cst = cost.data() + at;
       if (npaths == 4)
         kn::PixelPaths<4>(cst, prev, minq, p2, p1, w, out, mins, sum_px);
       else
@@ -113,7 +114,7 @@ void Sweep(const SweepContext& c, int dir) {
       for (int k = 0; k < npaths; ++k) out_rows[k]->min[static_cast<std::size_t>(x)] = mins[k];
     }
     // Meet in the middle (see SweepContext).
-    const std::size_t n = win.offset[win.index(0, y) + W] - row0;
+    const std::size_t n = win.start(i0 + static_cast<std::size_t>(W)) - row0;
     const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
     if (first) std::copy_n(sums.data(), n, c.volume + row0);
     FinishRow(c, dir > 0 ? 0 : 1, y, first, sums.data(), n, scratch);

@@ -31,9 +31,10 @@ struct PathRow {
   // of an earlier row's layout are never read.
   void start(const DisparityWindows& win, int row) {
     y = row;
-    const std::uint32_t* off = win.offset.data() + win.index(0, row);
+    const std::size_t i0 = win.index(0, row), row0 = win.start(i0);
     for (int x = 0; x < win.width; ++x)
-      eoff[static_cast<std::size_t>(x)] = off[x] - off[0] + kern::kEntryPad * static_cast<std::uint32_t>(x + 1);
+      eoff[static_cast<std::size_t>(x)] = static_cast<std::uint32_t>(win.start(i0 + static_cast<std::size_t>(x)) - row0) +
+                                          kern::kEntryPad * static_cast<std::uint32_t>(x + 1);
   }
   static void set_pads(std::uint16_t* values, int w) {
     std::fill_n(values - kern::kEntryPad, kern::kEntryPad, kern::kInf);

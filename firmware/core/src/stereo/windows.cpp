@@ -14,12 +14,12 @@ constexpr int kChunk = kern::kChunk;
 
 int chunks_for(int span) { return std::max(1, (span + kChunk - 1) / kChunk); }
 
-// Prefix sums of the widths, by rows: each row's total, then the rows'
-// starts, then each row's offsets (integers: the same on any executor).
+// The widest window, and where windows differ in width the prefix sums of
+// the widths, by rows: each row's total, then the rows' starts, then each
+// row's offsets (integers: the same on any executor).
 void finish_offsets(DisparityWindows& w, Executor& ex) {
   const int W = w.width, H = w.height;
   const std::size_t n = static_cast<std::size_t>(W) * H;
-  w.offset.resize(n + 1);
   std::vector<std::uint32_t> row_total(static_cast<std::size_t>(H));
   std::vector<int> row_widest(static_cast<std::size_t>(H));
   parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
@@ -34,17 +34,16 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
       row_widest[static_cast<std::size_t>(y)] = widest;
     }
   });
+  w.max_width = H > 0 ? *std::max_element(row_widest.begin(), row_widest.end()) : 0;
+  w.offset.clear();
+  if (w.one_chunk()) return;  // pixel i starts at 16 i
+  w.offset.resize(n + 1);
   std::vector<std::uint32_t> row_start(static_cast<std::size_t>(H) + 1, 0);
   for (int y = 0; y < H; ++y) row_start[static_cast<std::size_t>(y) + 1] = row_start[static_cast<std::size_t>(y)] + row_total[static_cast<std::size_t>(y)];
   parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       std::uint32_t acc = row_start[static_cast<std::size_t>(y)];
       std::uint32_t* off = w.offset.data() + w.index(0, y);
-      if (row_total[static_cast<std::size_t>(y)] == static_cast<std::uint32_t>(kChunk) * static_cast<std::uint32_t>(W)) {
-        // every window of the row is one chunk: no widths to read
-        for (int x = 0; x < W; ++x) off[x] = acc + static_cast<std::uint32_t>(kChunk) * static_cast<std::uint32_t>(x);
-        continue;
-      }
       const std::uint8_t* chunks = w.chunks.data() + w.index(0, y);
       for (int x = 0; x < W; ++x) {
         off[x] = acc;
@@ -53,7 +52,6 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
     }
   });
   w.offset[n] = row_start[static_cast<std::size_t>(H)];
-  w.max_width = H > 0 ? *std::max_element(row_widest.begin(), row_widest.end()) : 0;
 }
 
 // Min and max of the valid (finite) coarse estimates over each coarse
@@ -61,8 +59,8 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
 // separable filters over rows padded with the neutral values, so the loops
 // vectorise. Min and max are exact: every architecture and executor gets
 // the same bounds. +inf never lowers the min; for the max it is -inf.
-void neighbourhood_bounds(const Disparity& coarse, int r, Executor& ex, std::vector<float>& lo,
-                          std::vector<float>& hi) {
+void neighbourhood_bounds(const Disparity& coarse, int r, Executor& ex, UninitVector<float>& lo,
+                          UninitVector<float>& hi) {
   const float inf = std::numeric_limits<float>::infinity();
   const int cw = coarse.width(), ch = coarse.height();
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
@@ -86,13 +84,18 @@ void neighbourhood_bounds(const Disparity& coarse, int r, Executor& ex, std::vec
         }
     }
   });
-  lo.assign(n_c, inf);
-  hi.assign(n_c, -inf);
+  // sized, then written in full below, rows split over the executor (a
+  // value-initialising resize was one more pass, on one thread)
+  lo.resize(n_c);
+  hi.resize(n_c);
   parallel_ranges(ex, ch, ex.concurrency(), [&](int ya, int yb) {
     for (int y = ya; y < yb; ++y) {
       float* lo_r = lo.data() + static_cast<std::size_t>(y) * cw;
       float* hi_r = hi.data() + static_cast<std::size_t>(y) * cw;
-      for (int yy = std::max(0, y - r); yy <= std::min(ch - 1, y + r); ++yy) {
+      const int y0 = std::max(0, y - r), y1 = std::min(ch - 1, y + r);
+      std::copy_n(lo_h.data() + static_cast<std::size_t>(y0) * cw, cw, lo_r);
+      std::copy_n(hi_h.data() + static_cast<std::size_t>(y0) * cw, cw, hi_r);
+      for (int yy = y0 + 1; yy <= y1; ++yy) {
         const float* l = lo_h.data() + static_cast<std::size_t>(yy) * cw;
         const float* h = hi_h.data() + static_cast<std::size_t>(yy) * cw;
         for (int x = 0; x < cw; ++x) {
@@ -142,7 +145,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   const float inf = std::numeric_limits<float>::infinity();
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
   // Bounds once per coarse pixel: the 4 fine pixels of a parent share them.
-  std::vector<float> lo_n, hi_n;
+  UninitVector<float> lo_n, hi_n;
   neighbourhood_bounds(coarse, p.neighbourhood, ex, lo_n, hi_n);
   // Pixels without a valid neighbour look wider for something to centre
   // on. Where few do, that neighbourhood is scanned for each of them; where
@@ -151,7 +154,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   const int rw = p.neighbourhood * 4 + 2;
   std::size_t lonely = 0;
   for (std::size_t i = 0; i < n_c; ++i) lonely += lo_n[i] == inf ? 1 : 0;
-  std::vector<float> lo_w, hi_w;
+  UninitVector<float> lo_w, hi_w;
   if (lonely > n_c / 8) neighbourhood_bounds(coarse, rw, ex, lo_w, hi_w);
   // The wider bounds of a coarse row's lonely parents, when the filtered
   // ones were not worth computing: the (2 rw + 1)-row min and max of each

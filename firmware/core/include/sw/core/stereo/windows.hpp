@@ -22,11 +22,18 @@ struct DisparityWindows {
   // Sized and then written in full by the builders below.
   UninitVector<std::int16_t> lo;        // per pixel, first disparity of its window
   UninitVector<std::uint8_t> chunks;    // per pixel, window width / 16
-  UninitVector<std::uint32_t> offset;   // per pixel start in the volume; size W*H + 1
+  // Per pixel start in the volume, size W*H + 1; left empty when every
+  // window is one chunk (one_chunk()), where pixel i starts at 16 i: most
+  // levels, whose 6 MB of offsets at 1.6 MP took longer to write than the
+  // windows themselves.
+  UninitVector<std::uint32_t> offset;
 
   [[nodiscard]] std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
   [[nodiscard]] int w(std::size_t i) const { return 16 * chunks[i]; }
-  [[nodiscard]] std::size_t total() const { return offset.back(); }
+  [[nodiscard]] bool one_chunk() const { return max_width == 16; }
+  // where pixel i's window starts in the volume (i = W*H: the end)
+  [[nodiscard]] std::size_t start(std::size_t i) const { return one_chunk() ? 16 * i : offset[i]; }
+  [[nodiscard]] std::size_t total() const { return start(static_cast<std::size_t>(width) * height); }
 };
 
 struct WindowParams {
