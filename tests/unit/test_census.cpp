@@ -34,7 +34,7 @@ TEST(Census, EveryTargetMatchesScalarBitForBit) {
   const auto targets = simd::runnable_targets();
   ASSERT_FALSE(targets.empty());
   for (auto window : {CensusWindow::k5x5, CensusWindow::k9x7}) {
-    for (auto [w, h, levels] : {std::tuple{37, 23, 256}, std::tuple{64, 16, 3}, std::tuple{1, 1, 256}, std::tuple{129, 9, 2}}) {
+    for (auto [w, h, levels] : {std::tuple{37, 23, 256}, std::tuple{64, 16, 3}, std::tuple{1, 1, 256}, std::tuple{20, 5, 256}, std::tuple{129, 9, 2}}) {
       const Gray8 img = random_image(w, h, static_cast<unsigned>(w * 131 + h + levels), levels);
       const CensusImage ref = census_scalar(img, window);
       for (auto t : targets) {

@@ -43,8 +43,7 @@ void CensusRow(const std::uint8_t* centre, std::size_t stride, const detail::Off
     off[k] = static_cast<std::ptrdiff_t>(offs[k].dy) * static_cast<std::ptrdiff_t>(stride) + offs[k].dx;
   // offsets [first(p), first(p + 1)) land in byte plane p
   auto first = [n_offs](int p) { return std::clamp(n_offs - 8 * p, 0, n_offs); };
-  std::size_t x = 0;
-  for (; x + N <= static_cast<std::size_t>(width); x += N) {
+  auto codes_at = [&](std::size_t x) {
     const std::uint8_t* at = centre + x;
     const auto c = hn::LoadU(d8, at);
     const auto p0 = PlaneBits(d8, at, c, off, first(1), first(0), n_offs);
@@ -53,8 +52,18 @@ void CensusRow(const std::uint8_t* centre, std::size_t stride, const detail::Off
     const auto p3 = PlaneBits(d8, at, c, off, first(4), first(3), n_offs);
     // little-endian bytes of each 32-bit code: plane 0 lowest
     hn::StoreInterleaved4(p0, p1, p2, p3, d8, reinterpret_cast<std::uint8_t*>(out + x));
-  }
-  detail::census_row_scalar(centre, stride, offs, n_offs, static_cast<int>(x), width, out);  // the last partial vector
+  };
+  const auto w = static_cast<std::size_t>(width);
+  std::size_t x = 0;
+  for (; x + N <= w; x += N) codes_at(x);
+  if (x == w) return;
+  // The last partial vector: a whole one ending at the row's end, which
+  // writes the overlap again with the same codes (the scalar twin took a
+  // third of the stage at 1.6 MP, where rows end 16 pixels into a vector).
+  if (w >= N)
+    codes_at(w - N);
+  else
+    detail::census_row_scalar(centre, stride, offs, n_offs, static_cast<int>(x), width, out);
 }
 
 }  // namespace sw::core::HWY_NAMESPACE

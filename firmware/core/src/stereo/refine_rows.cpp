@@ -209,9 +209,7 @@ void Edges(const float* up, const float* d, const float* dn, int w, float step, 
   const auto s1 = hn::Set(df, step), s2 = hn::Set(df, 2 * step);
   const auto inf = hn::Set(df, std::numeric_limits<float>::infinity());
   auto near = [&](const float* p, hn::Vec<DF> v, hn::Vec<DF> s) { return hn::Le(hn::Abs(hn::Sub(hn::LoadU(df, p), v)), s); };
-  int x = 1;
-  edges_scalar(up, d, dn, w, 0, std::min(1, w), step, use);
-  for (; x + N <= w - 1; x += N) {
+  auto edges_at = [&](int x) {
     const auto v = hn::LoadU(df, d + x);
     auto ok = hn::And(near(d + x - 1, v, s1), near(d + x + 1, v, s1));
     ok = hn::And(ok, hn::And(near(up + x, v, s1), near(dn + x, v, s1)));
@@ -220,6 +218,15 @@ void Edges(const float* up, const float* d, const float* dn, int w, float step, 
     ok = hn::And(ok, hn::Lt(v, inf));
     const auto one = hn::IfThenElseZero(hn::RebindMask(di, ok), hn::Set(di, 1));
     hn::StoreU(hn::DemoteTo(d8, one), d8, use + x);
+  };
+  int x = 1;
+  edges_scalar(up, d, dn, w, 0, std::min(1, w), step, use);
+  for (; x + N <= w - 1; x += N) edges_at(x);
+  // The interior's last partial vector: a whole one ending where the
+  // interior ends, writing the overlap again with the same values.
+  if (x < w - 1 && w - 1 - N >= 1) {
+    edges_at(w - 1 - N);
+    x = w - 1;
   }
   edges_scalar(up, d, dn, w, std::max(x, std::min(1, w)), w, step, use);
 }
