@@ -18,6 +18,7 @@ add_library(sw_core STATIC
   src/stereo/postprocess.cpp
   src/stereo/refine.cpp
   src/stereo/refine_rows.cpp
+  src/stereo/row_scan.cpp
   src/stereo/sgm.cpp
   src/stereo/sweep16.cpp
   src/stereo/windows.cpp

@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "../../firmware/core/src/stereo/row_scan.hpp"
+#include "each_target.hpp"
 #include "sw/core/stereo/postprocess.hpp"
 
 namespace sw::core {
@@ -114,6 +116,31 @@ TEST(FillHoles, MatchesTheFloodFillDefinitionOnRandomMaps) {
   // the random maps exercise both outcomes
   EXPECT_GT(filled_somewhere, 50);
   EXPECT_GT(left_somewhere, 1000);
+}
+
+// The row scans behind the run labelling, every target against the scalar
+// twins: rows of awkward lengths with +inf, -inf, NaN, the largest finite
+// values and zeros of both signs, from every start.
+TEST(FillHoles, RowScansMatchScalar) {
+  std::mt19937 g(5);
+  const float specials[] = {kInf, -kInf, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::max(),
+                            -std::numeric_limits<float>::max(), 0.0f, -0.0f, std::numeric_limits<float>::denorm_min()};
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = std::uniform_int_distribution<int>(0, 70)(g);
+    const int density = std::uniform_int_distribution<int>(1, 30)(g);  // 1 in density is special
+    std::vector<float> row(static_cast<std::size_t>(w));
+    for (auto& v : row)
+      v = std::uniform_int_distribution<int>(0, density)(g) == 0 ? specials[g() % 8]
+                                                                 : std::uniform_real_distribution<float>(0.0f, 300.0f)(g);
+    test::for_each_target([&] {
+      for (int from = 0; from <= w; ++from) {
+        ASSERT_EQ(row_scan::next_invalid(row.data(), from, w), row_scan::next_invalid_scalar(row.data(), from, w))
+            << "w " << w << " from " << from;
+        ASSERT_EQ(row_scan::next_valid(row.data(), from, w), row_scan::next_valid_scalar(row.data(), from, w))
+            << "w " << w << " from " << from;
+      }
+    });
+  }
 }
 
 }  // namespace

@@ -5,24 +5,12 @@
 #include <limits>
 #include <vector>
 
+#include "stereo/row_scan.hpp"
+
 namespace sw::core {
 namespace {
 constexpr float kInvalid = std::numeric_limits<float>::infinity();
 
-// The first x in [from, w) whose value is invalid (not finite), else w.
-// Most of a map is valid: blocks of 8 are tested without a branch per
-// pixel, which the compiler vectorises (a per-pixel test cost 2 ns a pixel).
-int next_invalid(const float* row, int from, int w) {
-  constexpr float kMax = std::numeric_limits<float>::max();
-  int x = from;
-  for (; x + 8 <= w; x += 8) {
-    bool any = false;
-    for (int k = 0; k < 8; ++k) any |= !(std::fabs(row[x + k]) <= kMax);
-    if (any) break;
-  }
-  while (x < w && std::isfinite(row[x])) ++x;
-  return x;
-}
 }  // namespace
 
 int remove_speckles(Disparity& disp, int max_size, float max_diff) {
@@ -65,10 +53,7 @@ int remove_speckles(Disparity& disp, int max_size, float max_diff) {
 
 int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
   const int W = disp.width(), H = disp.height();
-  if (filled) {
-    filled->reset(W, H);
-    filled->fill(0);
-  }
+  if (filled) filled->reset(W, H);  // zeroed
   // Regions are labelled by their row runs (maximal invalid intervals of a
   // row), joined with union-find where runs of adjacent rows share a column
   // (4-connected). A map has far fewer runs than invalid pixels (a blind
@@ -82,11 +67,10 @@ int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
   for (int y = 0; y < H; ++y) {
     row_first[static_cast<std::size_t>(y)] = static_cast<int>(runs.size());
     const float* row = disp.row(y);
-    for (int x = next_invalid(row, 0, W); x < W;) {
-      int e = x;
-      while (e < W && !std::isfinite(row[e])) ++e;
+    for (int x = row_scan::next_invalid(row, 0, W); x < W;) {
+      const int e = row_scan::next_valid(row, x, W);
       runs.push_back({y, x, e});
-      x = next_invalid(row, e, W);
+      x = row_scan::next_invalid(row, e, W);
     }
   }
   row_first[static_cast<std::size_t>(H)] = static_cast<int>(runs.size());
