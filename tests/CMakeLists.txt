@@ -5,6 +5,7 @@ add_executable(sw_unit_tests
   unit/test_census.cpp
   unit/test_kernels.cpp
   unit/test_matcher.cpp
+  unit/test_pyramid_rows.cpp
   unit/test_refine.cpp
   unit/test_windows_rows.cpp
   unit/test_fill_holes.cpp

@@ -17,6 +17,7 @@ add_library(sw_core STATIC
   src/stereo/matcher.cpp
   src/stereo/postprocess.cpp
   src/stereo/refine.cpp
+  src/stereo/pyramid_rows.cpp
   src/stereo/refine_rows.cpp
   src/stereo/row_scan.cpp
   src/stereo/sgm.cpp

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "stereo/pyramid_rows.hpp"
 #include "sw/core/image/error.hpp"
 #include "sw/core/stereo/postprocess.hpp"
 #include "sw/core/stereo/refine.hpp"
@@ -17,13 +18,7 @@ constexpr int kMinCoarseSize = 48;  // pixels: below this a level has too little
 
 Gray8 downsample2(const Gray8& img) {
   Gray8 out(img.width() / 2, img.height() / 2, PlaneInit::kPixelsWritten);  // every pixel, below
-  for (int y = 0; y < out.height(); ++y) {
-    const std::uint8_t* a = img.row(2 * y);
-    const std::uint8_t* b = img.row(2 * y + 1);
-    std::uint8_t* o = out.row(y);
-    for (int x = 0; x < out.width(); ++x)
-      o[x] = static_cast<std::uint8_t>((a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1] + 2) >> 2);
-  }
+  for (int y = 0; y < out.height(); ++y) pyramid_rows::halve_row(img.row(2 * y), img.row(2 * y + 1), out.width(), out.row(y));
   return out;
 }
 
