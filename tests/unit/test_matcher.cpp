@@ -91,6 +91,31 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
   }
 }
 
+// A workspace kept between calls (as the box keeps one) changes nothing:
+// teddy cropped, then cones (a larger volume: the buffer must grow), then
+// the crop again (a smaller volume in the larger buffer), each the bits of
+// a call without one. Stale sums in a reused volume would show here, and a
+// buffer that did not grow under the address sanitizer.
+TEST(Matcher, AReusedWorkspaceGivesTheBitsOfAFreshOne) {
+  app::ThreadPool pool(2);
+  const Pair c = load("cones");
+  const Pair t = load("teddy");
+  Gray8 tl(201, 161), tr(201, 161);  // a volume under the 2 MB a large buffer is rounded to
+  for (int y = 0; y < 161; ++y)
+    for (int x = 0; x < 201; ++x) {
+      tl.at(x, y) = t.l.at(x + 200, y + 100);
+      tr.at(x, y) = t.r.at(x + 200, y + 100);
+    }
+  MatcherParams pt = cones_params();
+  pt.max_disp = 95;
+  const MatchResult cones_fresh = match(c.l, c.r, cones_params(), pool);
+  const MatchResult teddy_fresh = match(tl, tr, pt, pool);
+  SgmWorkspace ws;
+  EXPECT_TRUE(same_bits(match(tl, tr, pt, pool, &ws).disp, teddy_fresh.disp)) << "first call";
+  EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), pool, &ws).disp, cones_fresh.disp)) << "a larger volume";
+  EXPECT_TRUE(same_bits(match(tl, tr, pt, pool, &ws).disp, teddy_fresh.disp)) << "a smaller one in its buffer";
+}
+
 // The whole pipeline, not only each kernel, gives the same bits on every
 // SIMD target this CPU runs (x86: SSSE3..AVX3; under qemu: NEON, SVE2).
 TEST(Matcher, EverySimdTargetGivesTheSameDisparityMap) {
