@@ -67,26 +67,34 @@ TEST(Matcher, ResultDoesNotDependOnThreadCount) {
   EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), reversed).disp, ref.disp)) << "tasks last first";
 }
 
-// The slot sweep (levels whose windows are all 16 wide) and the general
-// sweep compute the same sums, so the same maps: on every level of cones
-// (fine levels through the slots), on tsukuba (one level, range 16, all
-// through the slots), with 8 and 4 paths and both census windows.
+// The slot sweep (levels whose windows are all 16, 32 or 48 wide) and the
+// general sweep compute the same sums, so the same maps: cones (its
+// coarsest level, range 0..32, through three-chunk slots, the fine one
+// through one-chunk slots) and tsukuba as one level of range 0..15 (one
+// chunk) and 0..31 (two), with 8 and 4 paths and both census windows.
 TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
   app::ThreadPool pool(2);
-  for (const char* scene : {"cones", "tsukuba"}) {
-    const Pair c = load(scene);
+  struct Case {
+    const char* scene;
+    int max_disp;
+    double coarsest_width;  // lanes of the coarsest level's windows
+  };
+  for (const Case& k : {Case{"cones", 63, 48.0}, Case{"tsukuba", 15, 16.0}, Case{"tsukuba", 31, 32.0}}) {
+    const Pair c = load(k.scene);
     for (int paths : {8, 4})
       for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
         MatcherParams p = cones_params();
-        if (std::string(scene) == "tsukuba") p.max_disp = 15;
+        p.max_disp = k.max_disp;
         p.sgm.paths = paths;
         p.sgm.census = cw;
         const MatchResult slots = match(c.l, c.r, p, pool);
-        // levels are coarsest first; tsukuba's only level has the range 0..15
-        for (std::size_t l = std::string(scene) == "tsukuba" ? 0 : 1; l < slots.levels.size(); ++l)
-          EXPECT_EQ(slots.levels[l].mean_window, 16.0) << scene << " level " << l;
+        // levels are coarsest first; the finer ones are one chunk wide
+        EXPECT_EQ(slots.levels[0].mean_window, k.coarsest_width) << k.scene << " " << k.max_disp;
+        for (std::size_t l = 1; l < slots.levels.size(); ++l)
+          EXPECT_EQ(slots.levels[l].mean_window, 16.0) << k.scene << " level " << l;
         p.sgm.slot_sweep = false;
-        EXPECT_TRUE(same_bits(slots.disp, match(c.l, c.r, p, pool).disp)) << scene << " paths " << paths;
+        EXPECT_TRUE(same_bits(slots.disp, match(c.l, c.r, p, pool).disp))
+            << k.scene << " " << k.max_disp << " paths " << paths;
       }
   }
 }

@@ -46,12 +46,13 @@ HWY_INLINE void ReverseRows(const SweepContext& c, int y, std::vector<std::uint3
 // receive the right census codes of the row reversed, rrev[j] =
 // right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
 // consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
-// invalid anyway. kSlots: every window of the level is one chunk (the slot
-// sweep's levels), so pixel x's costs are at kChunk x, no width or offset
-// is read, and a window whose lanes are all candidates (all away from the
-// left border and the range's ends) takes the kernel without a lane mask.
-// kWords: census words per pixel, fixed at compile time.
-template <bool kSlots, int kWords>
+// invalid anyway. kSlots (1 to 3, else 0): every window of the level is
+// that many chunks (the slot sweep's levels), so pixel x's costs are at
+// kSlots kChunk x, no width or offset is read, and a window whose lanes are
+// all candidates (all away from the left border and the range's ends) takes
+// the kernel without a lane mask, chunk by chunk. kWords: census words per
+// pixel, fixed at compile time.
+template <int kSlots, int kWords>
 HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                            std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
   const DisparityWindows& win = *c.win;
@@ -64,7 +65,6 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
   const std::uint8_t* chunks_row = win.chunks.data() + i0;
-  const std::uint32_t* off_row = kSlots ? nullptr : win.offset.data() + i0;  // none when one chunk each
   const std::uint32_t* r0 = rrev0.data();
   const std::uint32_t* r1 = rrev1.data();
   const int min_disp = win.min_disp, max_disp = win.max_disp;
@@ -73,31 +73,44 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
     const int lo = lo_row[x];
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
     const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
-    if constexpr (kSlots) {
-      std::uint16_t* out = cost + static_cast<std::size_t>(x) * kW;
-      if (all_lanes_valid(min_disp, max_disp, x, lo)) {
-        kn::CostFull16<kWords>(r0 + j, r1 + j, cl0[x], left1, out);
+    if constexpr (kSlots > 0) {
+      constexpr int kWidth = kSlots * kW;
+      std::uint16_t* out = cost + static_cast<std::size_t>(x) * kWidth;
+      if (all_lanes_valid(min_disp, max_disp, x, lo, kWidth)) {
+        for (int k = 0; k < kWidth; k += kW) kn::CostFull16<kWords>(r0 + j + k, r1 + j + k, cl0[x], left1, out + k);
         continue;
       }
       int b, e;
-      valid_lanes(min_disp, max_disp, x, lo, kW, b, e);
-      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kW, b, e, out);
+      valid_lanes(min_disp, max_disp, x, lo, kWidth, b, e);
+      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kWidth, b, e, out);
     } else {
       const int w = kW * chunks_row[x];
       int b, e;
       valid_lanes(min_disp, max_disp, x, lo, w, b, e);
-      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, w, b, e, cost + (off_row[x] - off_row[0]));
+      // (uniform widths other than the slots' have no offsets either: start())
+      kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, w, b, e,
+                     cost + (win.start(i0 + static_cast<std::size_t>(x)) - win.start(i0)));
     }
+  }
+}
+
+template <int kWords>
+HWY_INLINE void RowCostsWords(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
+                              std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
+  switch (slot_chunks(*c.win)) {
+    case 1: return RowCostsOf<1, kWords>(c, y, rrev0, rrev1, cost);
+    case 2: return RowCostsOf<2, kWords>(c, y, rrev0, rrev1, cost);
+    case 3: return RowCostsOf<3, kWords>(c, y, rrev0, rrev1, cost);
+    default: return RowCostsOf<0, kWords>(c, y, rrev0, rrev1, cost);
   }
 }
 
 HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                          std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
-  const bool slots = c.win->max_width == kern::kChunk;
   if (c.cl->words == 2)
-    slots ? RowCostsOf<true, 2>(c, y, rrev0, rrev1, cost) : RowCostsOf<false, 2>(c, y, rrev0, rrev1, cost);
+    RowCostsWords<2>(c, y, rrev0, rrev1, cost);
   else
-    slots ? RowCostsOf<true, 1>(c, y, rrev0, rrev1, cost) : RowCostsOf<false, 1>(c, y, rrev0, rrev1, cost);
+    RowCostsWords<1>(c, y, rrev0, rrev1, cost);
 }
 
 // A selecting thread's scratch rows: the integer winners and the reversed
@@ -112,10 +125,11 @@ struct SelectScratch {
 };
 
 // Winners of row y from its complete sums in the volume, the right-view
-// winners from the same sums, and the left-right check. kSlots: every
-// window of the level is one chunk (the slot sweep's levels), so pixel x's
-// sums are at kChunk x and no width or offset is read per pixel.
-template <bool kSlots>
+// winners from the same sums, and the left-right check. kSlots (1 to 3,
+// else 0): every window of the level is that many chunks (the slot sweep's
+// levels), so pixel x's sums are at kSlots kChunk x and no width or offset
+// is read per pixel.
+template <int kSlots>
 HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch) {
   const DisparityWindows& win = *c.win;
   const int W = win.width;
@@ -126,7 +140,6 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
   const std::uint8_t* chunks_row = win.chunks.data() + i0;
-  const std::uint32_t* off_row = kSlots ? nullptr : win.offset.data() + i0;  // none when one chunk each
   const std::size_t row0 = win.start(i0);
   const SubpixelFit fit = c.p->fit;
   const int min_disp = win.min_disp, max_disp = win.max_disp;
@@ -146,19 +159,20 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
     int w, bg, en;
     const std::uint16_t* sa;
     bool full;
-    if constexpr (kSlots) {
-      w = kW;
-      sa = a + static_cast<std::size_t>(x) * kW;
-      full = all_lanes_valid(min_disp, max_disp, x, lo);
-      if (full) {
+    if constexpr (kSlots > 0) {
+      w = kSlots * kW;
+      sa = a + static_cast<std::size_t>(x) * static_cast<std::size_t>(w);
+      const bool all = all_lanes_valid(min_disp, max_disp, x, lo, w);
+      full = kSlots == 1 && all;  // SelectFull16's case
+      if (all) {
         bg = 0;
-        en = kW;
+        en = w;
       } else {
         valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
       }
     } else {
       w = kW * chunks_row[x];
-      sa = a + (off_row[x] - row0);
+      sa = a + (win.start(i0 + static_cast<std::size_t>(x)) - row0);
       valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
       full = w == kW && bg == 0 && en == kW;
     }
@@ -195,10 +209,12 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
 }
 
 HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) {
-  if (c.win->max_width == kern::kChunk)
-    SelectRowOf<true>(c, y, scratch);
-  else
-    SelectRowOf<false>(c, y, scratch);
+  switch (slot_chunks(*c.win)) {
+    case 1: return SelectRowOf<1>(c, y, scratch);
+    case 2: return SelectRowOf<2>(c, y, scratch);
+    case 3: return SelectRowOf<3>(c, y, scratch);
+    default: return SelectRowOf<0>(c, y, scratch);
+  }
 }
 
 // Sweep k has row y's sums (see SweepContext). The first sweep to get here

@@ -193,7 +193,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.out = &disp;
   detail::SelectQueue queue(win.height);
   c.queue = &queue;
-  const bool slots = p.slot_sweep && win.max_width == kern::kChunk;
+  const bool slots = p.slot_sweep && detail::slot_chunks(win) > 0;
   ex.run(std::max(2, ex.concurrency()), [&](int k) {
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);

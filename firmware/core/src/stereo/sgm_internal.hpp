@@ -138,15 +138,26 @@ inline void valid_lanes(int min_disp, int max_disp, int x, int lo, int w, int& b
   if (end < begin) end = begin;
 }
 
-// Whether every lane of a one-chunk window is a candidate, i.e. whether
-// valid_lanes would give [0, kChunk): min_disp <= lo and
-// lo + kChunk - 1 <= min(max_disp, x).
-inline bool all_lanes_valid(int min_disp, int max_disp, int x, int lo) {
-  return lo >= min_disp && lo + (kern::kChunk - 1) <= std::min(max_disp, x);
+// Whether every lane of a window w wide is a candidate, i.e. whether
+// valid_lanes would give [0, w): min_disp <= lo and
+// lo + w - 1 <= min(max_disp, x).
+inline bool all_lanes_valid(int min_disp, int max_disp, int x, int lo, int w) {
+  return lo >= min_disp && lo + (w - 1) <= std::min(max_disp, x);
 }
 
-// The sweep for levels whose windows are all kChunk wide (sweep16.cpp); the
-// same sums and winners as the general one, with less per-pixel bookkeeping.
+// The slot layout of a level: its windows' common width in chunks if that
+// is 1 to 3 (the slot sweep's levels), else 0. Three is the coarsest
+// level's usual width: a range of 0..255 scaled by 1/8 is 0..32, 33
+// disparities.
+inline constexpr int kMaxSlotChunks = 3;
+inline int slot_chunks(const DisparityWindows& win) {
+  const int u = win.uniform_width;
+  return u > 0 && u <= kMaxSlotChunks * kern::kChunk ? u / kern::kChunk : 0;
+}
+
+// The sweep for levels whose windows are all one to three chunks wide
+// (sweep16.cpp); the same sums and winners as the general one, with less
+// per-pixel bookkeeping.
 void sweep16(const SweepContext& c, int dir);
 
 }  // namespace sw::core::detail

@@ -1,11 +1,12 @@
 // Semi-global aggregation for a level whose windows are all one chunk (16
-// lanes) wide: every finer level with the default WindowParams, and any
-// level whose whole range fits 16 disparities. It computes exactly what the
-// general sweep of sgm.cpp computes (tests/unit/test_matcher.cpp holds the
-// two together bit for bit); only the bookkeeping differs. Every path entry
-// has a fixed slot in its row buffer with +inf on both sides, written once;
-// a pixel's volume offset is 16 x its index; and a pixel looks up nothing
-// but its predecessors' first disparities and minima.
+// lanes) wide, or all two or three: every finer level with the default
+// WindowParams, and a coarsest level whose whole range fits 48
+// disparities (the usual one: auto_levels stops at 48 or less). It computes exactly what the general sweep of sgm.cpp
+// computes (tests/unit/test_matcher.cpp holds the two together bit for
+// bit); only the bookkeeping differs. Every path entry has a fixed slot in
+// its row buffer with +inf on both sides, written once; a pixel's volume
+// offset is its window width x its index; and a pixel looks up nothing but
+// its predecessors' first disparities and minima.
 #include <algorithm>
 #include <atomic>
 #include <thread>
@@ -28,12 +29,14 @@ namespace kn = sw::core::kern::HWY_NAMESPACE;
 using kern::kChunk;
 using kern::kInf;
 
-// One path's entries for one image row: pixel x's values at
-// kChunk + kSlot * x, with kChunk lanes of +inf between neighbours and at
-// both ends. Values are only ever written to their slots, so the pads stay
-// +inf and a neighbour read at a shift |s| < kChunk needs no copy.
+// One path's entries for one image row, windows kWidth lanes wide: pixel
+// x's values at kChunk + kSlot * x, with kChunk lanes of +inf between
+// neighbours and at both ends. Values are only ever written to their
+// slots, so the pads stay +inf and a neighbour read at a shift |s| < kChunk
+// needs no copy.
+template <int kWidth>
 struct SlotRow {
-  static constexpr int kSlot = 2 * kChunk;
+  static constexpr int kSlot = kWidth + kChunk;
   std::vector<std::uint16_t> buf;
   std::vector<std::uint16_t> min;  // per pixel: min over its entry
   explicit SlotRow(int width)
@@ -44,36 +47,39 @@ struct SlotRow {
 
 // The predecessor's values seen from a window `shift` disparities higher,
 // for a shift too wide for the pads: copied into t with +inf around them.
+template <int kWidth>
 const std::uint16_t* FarEntry(const std::uint16_t* lq, int shift, std::uint16_t* t) {
-  for (int u = -1; u <= kChunk; ++u) {
+  for (int u = -1; u <= kWidth; ++u) {
     const int idx = shift + u;
-    t[u + 1] = idx >= 0 && idx < kChunk ? lq[idx] : kInf;
+    t[u + 1] = idx >= 0 && idx < kWidth ? lq[idx] : kInf;
   }
   return t + 1;
 }
 
-template <int kPaths>
+template <int kPaths, int kWidth>
 void SweepRows(const SweepContext& c, int dir) {
   const DisparityWindows& win = *c.win;
   const int W = win.width, H = win.height;
   const Step* steps = kPaths == 4 ? kForward8.data() : kForward4.data();
   const auto p1 = static_cast<std::uint16_t>(c.p->p1);
-  const std::size_t row_len = static_cast<std::size_t>(W) * kChunk;
+  using Row = SlotRow<kWidth>;
+  constexpr int kTmp = kWidth + 2 * kChunk;  // a far entry, +inf around it
+  const std::size_t row_len = static_cast<std::size_t>(W) * kWidth;
 
-  const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + 3 * kChunk;
+  const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + kWidth + 2 * kChunk;
   std::vector<std::uint32_t> rrev0(rlen, 0), rrev1(rlen, 0);
   std::vector<std::uint16_t> cost(row_len + kChunk), sums(row_len + kChunk);
-  std::vector<std::uint16_t> tmp(static_cast<std::size_t>(kPaths) * 3 * kChunk);
-  const std::vector<std::uint16_t> inf_entry(3 * kChunk, kInf);
+  std::vector<std::uint16_t> tmp(static_cast<std::size_t>(kPaths) * kTmp);
+  const std::vector<std::uint16_t> inf_entry(kTmp, kInf);
   const std::uint16_t* start_entry = inf_entry.data() + kChunk;  // path start: L = C
-  SelectScratch scratch(W, kChunk);
-  std::vector<SlotRow> rows(static_cast<std::size_t>(2 * kPaths), SlotRow(W));
+  SelectScratch scratch(W, kWidth);
+  std::vector<Row> rows(static_cast<std::size_t>(2 * kPaths), Row(W));
 
   c.queue->sweep_started();
   const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
   const int x0 = dir > 0 ? 0 : W - 1, x1 = dir > 0 ? W : -1;
   for (int y = y0, parity = 0; y != y1; y += dir, parity ^= 1) {
-    const std::size_t row0 = win.index(0, y) * kChunk;
+    const std::size_t row0 = win.index(0, y) * kWidth;
     // The first sweep to reach a row writes its sums straight into the
     // volume; the second keeps its own and selects (see SweepContext).
     const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
@@ -86,8 +92,8 @@ void SweepRows(const SweepContext& c, int dir) {
     const bool has_prev_row = y != y0;
     const std::uint8_t* img_prev = has_prev_row ? c.left->row(y - dir) : img;
     const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
-    SlotRow* out_rows[kPaths];
-    SlotRow* pred_rows[kPaths];
+    Row* out_rows[kPaths];
+    Row* pred_rows[kPaths];
     for (int k = 0; k < kPaths; ++k) {
       out_rows[k] = &rows[static_cast<std::size_t>(2 * k + parity)];
       // the horizontal path's predecessor is in the current row
@@ -110,14 +116,15 @@ void SweepRows(const SweepContext& c, int dir) {
     // the paths are computed, a line per two pixels: for the first, ahead of
     // its stores and for writing. (Measured: the second sweep's add and
     // selection took ~5 TSC cycles a pixel less, the first's paths ~2.5.)
+    // Wider windows fill a line each: every pixel.
     std::uint16_t* const vrow = c.volume + row0;
     constexpr int kAhead = 32;  // pixels
     for (int x = x0; x != x1; x += dir) {
-      if ((x & 1) == 0) {
+      if (kWidth > kChunk || (x & 1) == 0) {
         if (!first)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(x) * kChunk, 0);
+          __builtin_prefetch(vrow + static_cast<std::size_t>(x) * kWidth, 0);
         else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * kChunk, 1);
+          __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * kWidth, 1);
       }
       // Interior pixels (every predecessor inside the image): the paths are
       // set up by compile-time unrolled code; the borders take the loop.
@@ -132,18 +139,18 @@ void SweepRows(const SweepContext& c, int dir) {
             constexpr Step st = kPaths == 4 ? kForward8[K] : kForward4[K < 2 ? K : 0];
             const int px = x + dir * st.dx;
             const int shift = lo - (row_path ? lo_prev[px] : lo_row[px]);
-            const std::uint16_t* lq = pred_base[K] + static_cast<std::size_t>(SlotRow::kSlot) * static_cast<std::size_t>(px);
+            const std::uint16_t* lq = pred_base[K] + static_cast<std::size_t>(Row::kSlot) * static_cast<std::size_t>(px);
             prev[K] = static_cast<unsigned>(shift + kChunk - 1) <= 2u * (kChunk - 1)
                           ? lq + shift
-                          : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(K) * 3 * kChunk);
+                          : FarEntry<kWidth>(lq, shift, tmp.data() + static_cast<std::size_t>(K) * kTmp);
             minq[K] = pred_min[K][px];
             const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
             p2[K] = p2_table[g];
-            out[K] = out_base[K] + static_cast<std::size_t>(SlotRow::kSlot) * static_cast<std::size_t>(x);
+            out[K] = out_base[K] + static_cast<std::size_t>(Row::kSlot) * static_cast<std::size_t>(x);
           }(), ...);
         }(std::make_integer_sequence<int, kPaths>());
-        kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kChunk, prev, minq, p2, p1, kChunk, out,
-                               mins, sum_row + static_cast<std::size_t>(x) * kChunk);
+        kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kWidth, prev, minq, p2, p1, kWidth, out,
+                               mins, sum_row + static_cast<std::size_t>(x) * kWidth);
         for (int k = 0; k < kPaths; ++k) out_min[k][x] = mins[k];
         continue;
       }
@@ -165,13 +172,13 @@ void SweepRows(const SweepContext& c, int dir) {
         const std::uint16_t* lq = pred_rows[k]->values(px);
         prev[k] = static_cast<unsigned>(shift + kChunk - 1) <= 2u * (kChunk - 1)
                       ? lq + shift
-                      : FarEntry(lq, shift, tmp.data() + static_cast<std::size_t>(k) * 3 * kChunk);
+                      : FarEntry<kWidth>(lq, shift, tmp.data() + static_cast<std::size_t>(k) * kTmp);
         minq[k] = pred_rows[k]->min[static_cast<std::size_t>(px)];
         const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
         p2[k] = p2_table[g];
       }
-      kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kChunk, prev, minq, p2, p1, kChunk, out,
-                             mins, sum_row + static_cast<std::size_t>(x) * kChunk);
+      kn::PixelPaths<kPaths>(cost.data() + static_cast<std::size_t>(x) * kWidth, prev, minq, p2, p1, kWidth, out,
+                             mins, sum_row + static_cast<std::size_t>(x) * kWidth);
       for (int k = 0; k < kPaths; ++k) out_rows[k]->min[static_cast<std::size_t>(x)] = mins[k];
     }
     FinishRow(c, dir > 0 ? 0 : 1, y, first, sums.data(), row_len, scratch);
@@ -180,11 +187,21 @@ void SweepRows(const SweepContext& c, int dir) {
   DrainSelections(c, scratch);
 }
 
+template <int kPaths>
+void SweepPaths(const SweepContext& c, int dir) {
+  static_assert(kMaxSlotChunks == 3, "one SweepRows per slot width below");
+  switch (slot_chunks(*c.win)) {
+    case 1: return SweepRows<kPaths, kChunk>(c, dir);
+    case 2: return SweepRows<kPaths, 2 * kChunk>(c, dir);
+    default: return SweepRows<kPaths, 3 * kChunk>(c, dir);
+  }
+}
+
 void Sweep16(const SweepContext& c, int dir) {
   if (c.p->paths == 8)
-    SweepRows<4>(c, dir);
+    SweepPaths<4>(c, dir);
   else
-    SweepRows<2>(c, dir);
+    SweepPaths<2>(c, dir);
 }
 
 }  // namespace sw::core::detail::HWY_NAMESPACE

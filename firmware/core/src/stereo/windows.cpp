@@ -35,8 +35,12 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
     }
   });
   w.max_width = H > 0 ? *std::max_element(row_widest.begin(), row_widest.end()) : 0;
+  std::uint64_t total = 0;
+  for (std::uint32_t t : row_total) total += t;
+  // every window as wide as the widest: pixel i starts at that width x i
+  w.uniform_width = total == static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(w.max_width) ? w.max_width : 0;
   w.offset.clear();
-  if (w.one_chunk()) return;  // pixel i starts at 16 i
+  if (w.uniform_width > 0) return;
   w.offset.resize(n + 1);
   std::vector<std::uint32_t> row_start(static_cast<std::size_t>(H) + 1, 0);
   for (int y = 0; y < H; ++y) row_start[static_cast<std::size_t>(y) + 1] = row_start[static_cast<std::size_t>(y)] + row_total[static_cast<std::size_t>(y)];

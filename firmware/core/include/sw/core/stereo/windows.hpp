@@ -19,20 +19,22 @@ struct DisparityWindows {
   int width = 0, height = 0;
   int min_disp = 0, max_disp = 0;  // the valid range at this level, inclusive
   int max_width = 0;               // widest window, lanes (multiple of 16)
+  int uniform_width = 0;           // lanes, when every window has the same width; else 0
   // Sized and then written in full by the builders below.
   UninitVector<std::int16_t> lo;        // per pixel, first disparity of its window
   UninitVector<std::uint8_t> chunks;    // per pixel, window width / 16
   // Per pixel start in the volume, size W*H + 1; left empty when every
-  // window is one chunk (one_chunk()), where pixel i starts at 16 i: most
-  // levels, whose 6 MB of offsets at 1.6 MP took longer to write than the
-  // windows themselves.
+  // window has the same width (uniform_width), where pixel i starts at
+  // uniform_width x i: every level with the default parameters, whose 6 MB
+  // of offsets at 1.6 MP took longer to write than the windows themselves.
   UninitVector<std::uint32_t> offset;
 
   [[nodiscard]] std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
   [[nodiscard]] int w(std::size_t i) const { return 16 * chunks[i]; }
-  [[nodiscard]] bool one_chunk() const { return max_width == 16; }
   // where pixel i's window starts in the volume (i = W*H: the end)
-  [[nodiscard]] std::size_t start(std::size_t i) const { return one_chunk() ? 16 * i : offset[i]; }
+  [[nodiscard]] std::size_t start(std::size_t i) const {
+    return uniform_width > 0 ? static_cast<std::size_t>(uniform_width) * i : offset[i];
+  }
   [[nodiscard]] std::size_t total() const { return start(static_cast<std::size_t>(width) * height); }
 };
 
