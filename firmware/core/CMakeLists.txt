@@ -21,7 +21,7 @@ add_library(sw_core STATIC
   src/stereo/refine_rows.cpp
   src/stereo/row_scan.cpp
   src/stereo/sgm.cpp
-  src/stereo/sweep16.cpp
+  src/stereo/slot_sweep.cpp
   src/stereo/windows.cpp
   src/stereo/windows_rows.cpp
 )

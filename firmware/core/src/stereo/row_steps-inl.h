@@ -1,6 +1,6 @@
 // The per-row steps both sweeps share (Highway "-inl.h" idiom): the matching
 // costs of a row's windows, and the selection of a row's winners. Used by
-// the general sweep (sgm.cpp) and the slot sweep (sweep16.cpp).
+// the general sweep (sgm.cpp) and the slot sweep (slot_sweep.cpp).
 #if defined(SW_STEREO_ROW_STEPS_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef SW_STEREO_ROW_STEPS_INL_H_
 #undef SW_STEREO_ROW_STEPS_INL_H_

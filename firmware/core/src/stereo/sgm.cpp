@@ -1,6 +1,6 @@
 // Semi-global matching on per-pixel windows of any width (the general
 // sweep), and the entry point that picks it or the slot sweep of
-// sweep16.cpp. The sweep is compiled once per SIMD target (Highway
+// slot_sweep.cpp. The sweep is compiled once per SIMD target (Highway
 // foreach_target) and dispatched once per call, so the kernels of
 // kernels-inl.h and the row steps of row_steps-inl.h inline into it.
 #include "sw/core/stereo/sgm.hpp"
@@ -198,7 +198,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);
     else if (slots)
-      detail::sweep16(c, k == 0 ? +1 : -1);
+      detail::slot_sweep(c, k == 0 ? +1 : -1);
     else
       HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1);
   });

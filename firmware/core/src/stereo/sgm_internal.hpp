@@ -156,8 +156,8 @@ inline int slot_chunks(const DisparityWindows& win) {
 }
 
 // The sweep for levels whose windows are all one to three chunks wide
-// (sweep16.cpp); the same sums and winners as the general one, with less
+// (slot_sweep.cpp); the same sums and winners as the general one, with less
 // per-pixel bookkeeping.
-void sweep16(const SweepContext& c, int dir);
+void slot_sweep(const SweepContext& c, int dir);
 
 }  // namespace sw::core::detail

@@ -16,7 +16,7 @@
 #include "sgm_internal.hpp"
 
 #undef HWY_TARGET_INCLUDE
-#define HWY_TARGET_INCLUDE "stereo/sweep16.cpp"
+#define HWY_TARGET_INCLUDE "stereo/slot_sweep.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
@@ -197,7 +197,7 @@ void SweepPaths(const SweepContext& c, int dir) {
   }
 }
 
-void Sweep16(const SweepContext& c, int dir) {
+void SlotSweep(const SweepContext& c, int dir) {
   if (c.p->paths == 8)
     SweepPaths<4>(c, dir);
   else
@@ -209,7 +209,7 @@ HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
 namespace sw::core::detail {
-HWY_EXPORT(Sweep16);
-void sweep16(const SweepContext& c, int dir) { HWY_DYNAMIC_DISPATCH(Sweep16)(c, dir); }
+HWY_EXPORT(SlotSweep);
+void slot_sweep(const SweepContext& c, int dir) { HWY_DYNAMIC_DISPATCH(SlotSweep)(c, dir); }
 }  // namespace sw::core::detail
 #endif
