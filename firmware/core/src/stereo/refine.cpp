@@ -145,14 +145,41 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   lap("edges");
   // Each voter j linearises its residual at its own disparity d_j:
   // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum of
-  // squares: d = (sum J^2 d_j - sum J r_j) / sum J^2. An iteration reads
-  // `from` and writes `to`, so bands never see each other's updates.
-  Disparity other(W, H, PlaneInit::kPixelsWritten);  // an iteration writes every pixel of `to`
+  // squares: d = (sum J^2 d_j - sum J r_j) / sum J^2.
+  //
+  // An iteration updates the map in place, and still every window sees only
+  // the previous iteration's values: a row's terms read that row alone, and
+  // a band updates row y only after the terms of rows up to y + r, so the
+  // rows it reads later are not yet written. Only the r rows past each end
+  // of a band belong to the neighbouring band, which may update them before
+  // this band reads them: they are read from copies taken before the
+  // iteration. (A second image-sized map, the earlier way, was faulted in
+  // afresh every frame: ~1.3 ms at 1.6 MP.)
   const int r = radius, span = 2 * radius + 1;
+  const int parts = std::max(1, std::min(ex.concurrency(), H));
+  std::vector<int> band_start(static_cast<std::size_t>(parts) + 1);  // as parallel_ranges splits the rows
+  for (int i = 0; i <= parts; ++i)
+    band_start[static_cast<std::size_t>(i)] = static_cast<int>(static_cast<long long>(H) * i / parts);
+  // boundary i (between bands i - 1 and i): rows band_start[i] - r .. + r - 1
+  std::vector<float> halo(static_cast<std::size_t>(parts) * static_cast<std::size_t>(2 * r) * static_cast<std::size_t>(W));
+  auto halo_row = [&](int boundary, int y) {
+    const int k = y - (band_start[static_cast<std::size_t>(boundary)] - r);
+    return halo.data() + (static_cast<std::size_t>(boundary) * static_cast<std::size_t>(2 * r) + static_cast<std::size_t>(k)) *
+                             static_cast<std::size_t>(W);
+  };
   for (int it = 0; it < iterations; ++it) {
-    const Disparity& from = it % 2 == 0 ? disp : other;
-    Disparity& to = it % 2 == 0 ? other : disp;
-    parallel_ranges(ex, H, ex.concurrency(), [&](int y0, int y1) {
+    for (int i = 1; i < parts; ++i)
+      for (int y = std::max(0, band_start[static_cast<std::size_t>(i)] - r);
+           y < std::min(H, band_start[static_cast<std::size_t>(i)] + r); ++y)
+        std::copy_n(disp.row(y), W, halo_row(i, y));
+    parallel_ranges(ex, H, parts, [&](int y0, int y1) {
+      const int band = static_cast<int>(std::upper_bound(band_start.begin(), band_start.end(), y0) - band_start.begin()) - 1;
+      // the previous iteration's row yy: its own rows in place, the others' from the copies
+      auto before = [&](int yy) -> const float* {
+        if (yy < y0) return halo_row(band, yy);
+        if (yy >= y1) return halo_row(band + 1, yy);
+        return disp.row(yy);
+      };
       const std::size_t Wp = static_cast<std::size_t>(W + 2 * r);
       Terms raw(Wp);                                     // one row, r zeros each side
       std::vector<Terms> ring(static_cast<std::size_t>(span), Terms(static_cast<std::size_t>(W)));
@@ -161,7 +188,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       const int first = std::max(0, y0 - r), last = std::min(H - 1, y1 - 1 + r);
       for (int yy = first; yy <= last; ++yy) {
         // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
-        refine_rows::terms(il.row(yy), ir.row(yy), W, from.row(yy), use.data() + static_cast<std::size_t>(yy) * W,
+        refine_rows::terms(il.row(yy), ir.row(yy), W, before(yy), use.data() + static_cast<std::size_t>(yy) * W,
                            raw.rj.data() + r, raw.jj.data() + r, raw.jjd.data() + r);
         Terms& h = ring[static_cast<std::size_t>(yy % span)];
         refine_rows::window_sum(raw.rj.data(), W, r, h.rj.data());
@@ -181,16 +208,16 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
           refine_rows::sum_rows(rows_rj.data(), b - a + 1, W, acc.rj.data());
           refine_rows::sum_rows(rows_jj.data(), b - a + 1, W, acc.jj.data());
           refine_rows::sum_rows(rows_jjd.data(), b - a + 1, W, acc.jjd.data());
-          refine_rows::update_row({from.row(yo), use.data() + static_cast<std::size_t>(yo) * W,
+          // in place: each value is read before it is written
+          refine_rows::update_row({disp.row(yo), use.data() + static_cast<std::size_t>(yo) * W,
                                    start.data() + static_cast<std::size_t>(yo) * W, acc.rj.data(), acc.jj.data(),
-                                   acc.jjd.data(), kMinHessian, kMaxStep, to.row(yo)},
+                                   acc.jjd.data(), kMinHessian, kMaxStep, disp.row(yo)},
                                   W);
         }
       }
     });
     lap("iteration" + std::to_string(it + 1));
   }
-  if (iterations % 2 == 1) disp = std::move(other);
 }
 
 }  // namespace sw::core
