@@ -83,11 +83,15 @@ int run(const Options& o) {
   ThreadPool pool(o.threads);
   // --repeat: match the same pair again in this process, as the appliance
   // does every cycle; each run's time is printed, the last result is kept.
+  // The previous result is let go before the next match, as the appliance
+  // lets a cycle's map go before the next cycle's match (kept alive, its
+  // 6 MB made the next match's planes come from fresh pages).
   core::MatchResult r;
   core::SgmWorkspace workspace;
   std::vector<double> t_runs;
   std::vector<core::StageTimes> stage_runs;
   for (int k = 0; k < o.repeat; ++k) {
+    r = core::MatchResult{};
     t0 = Clock::now();
     r = core::match(left, right, p, pool, &workspace);
     t_runs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
