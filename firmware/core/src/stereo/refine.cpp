@@ -157,7 +157,7 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   // afresh every frame: ~1.3 ms at 1.6 MP.)
   const int r = radius, span = 2 * radius + 1;
   const int parts = std::max(1, std::min(ex.concurrency(), H));
-  std::vector<int> band_start(static_cast<std::size_t>(parts) + 1);  // as parallel_ranges splits the rows
+  std::vector<int> band_start(static_cast<std::size_t>(parts) + 1);  // band i: rows band_start[i] .. [i + 1] - 1
   for (int i = 0; i <= parts; ++i)
     band_start[static_cast<std::size_t>(i)] = static_cast<int>(static_cast<long long>(H) * i / parts);
   // boundary i (between bands i - 1 and i): rows band_start[i] - r .. + r - 1
@@ -172,8 +172,8 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       for (int y = std::max(0, band_start[static_cast<std::size_t>(i)] - r);
            y < std::min(H, band_start[static_cast<std::size_t>(i)] + r); ++y)
         std::copy_n(disp.row(y), W, halo_row(i, y));
-    parallel_ranges(ex, H, parts, [&](int y0, int y1) {
-      const int band = static_cast<int>(std::upper_bound(band_start.begin(), band_start.end(), y0) - band_start.begin()) - 1;
+    ex.run(parts, [&](int band) {
+      const int y0 = band_start[static_cast<std::size_t>(band)], y1 = band_start[static_cast<std::size_t>(band) + 1];
       // the previous iteration's row yy: its own rows in place, the others' from the copies
       auto before = [&](int yy) -> const float* {
         if (yy < y0) return halo_row(band, yy);

@@ -65,6 +65,7 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
   const std::uint8_t* chunks_row = win.chunks.data() + i0;
+  const std::size_t row0 = win.start(i0);
   const std::uint32_t* r0 = rrev0.data();
   const std::uint32_t* r1 = rrev1.data();
   const int min_disp = win.min_disp, max_disp = win.max_disp;
@@ -89,7 +90,7 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
       valid_lanes(min_disp, max_disp, x, lo, w, b, e);
       // (uniform widths other than the slots' have no offsets either: start())
       kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, w, b, e,
-                     cost + (win.start(i0 + static_cast<std::size_t>(x)) - win.start(i0)));
+                     cost + (win.start(i0 + static_cast<std::size_t>(x)) - row0));
     }
   }
 }

@@ -3,10 +3,11 @@
 // WindowParams, and a coarsest level whose whole range fits 48
 // disparities (0..255 at 1/8 is 0..32: 33). It computes exactly what the
 // general sweep of sgm.cpp computes (tests/unit/test_matcher.cpp holds the
-// two together bit for bit); only the bookkeeping differs. Every path entry has a fixed slot in
-// its row buffer with +inf on both sides, written once; a pixel's volume
-// offset is its window width x its index; and a pixel looks up nothing but
-// its predecessors' first disparities and minima.
+// two together bit for bit); only the bookkeeping differs. Every path
+// entry has a fixed slot in its row buffer with +inf on both sides, written
+// once; a pixel's volume offset is its window width x its index; and a
+// pixel looks up nothing but its predecessors' first disparities and
+// minima.
 #include <algorithm>
 #include <atomic>
 #include <thread>

@@ -1,7 +1,6 @@
 #include "sw/core/stereo/windows.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 
 #include "kernels.hpp"
@@ -11,8 +10,6 @@ namespace sw::core {
 namespace {
 
 constexpr int kChunk = kern::kChunk;
-
-int chunks_for(int span) { return std::max(1, (span + kChunk - 1) / kChunk); }
 
 // The widest window, and where windows differ in width the prefix sums of
 // the widths, by rows: each row's total, then the rows' starts, then each
@@ -131,7 +128,7 @@ DisparityWindows full_range_windows(int width, int height, int min_disp, int max
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const std::size_t n = w.lo.size();
   w.lo.assign(n, static_cast<std::int16_t>(min_disp));
-  w.chunks.assign(n, static_cast<std::uint8_t>(chunks_for(max_disp - min_disp + 1)));
+  w.chunks.assign(n, static_cast<std::uint8_t>(windows_rows::chunks_for(max_disp - min_disp + 1)));
   finish_offsets(w, ex);
   return w;
 }

@@ -44,7 +44,7 @@ void parent_windows_scalar(const float* mn, const float* mx, const float* own, c
       lo = r.lo_min;
       span = r.full;
     }
-    const int c = std::max(1, (span + kChunk - 1) / kChunk);
+    const int c = chunks_for(span);
     // keep the window inside the valid range where it fits
     lo_out[x] = static_cast<std::int16_t>(std::clamp(lo, r.lo_min, std::max(r.lo_min, r.hi_max + 1 - c * kChunk)));
     ch_out[x] = static_cast<std::uint8_t>(c);

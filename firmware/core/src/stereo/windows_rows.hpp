@@ -4,9 +4,16 @@
 // target, with a scalar twin over [x0, x1) that defines what it computes.
 // Floor, ceil and integer arithmetic only: every target gets the same
 // windows (tests/unit/test_windows_rows.cpp holds the two together).
+#include <algorithm>
 #include <cstdint>
 
+#include "kernels.hpp"
+
 namespace sw::core::windows_rows {
+
+// Chunks (of kern::kChunk lanes) a window of `span` disparities takes: at
+// least one.
+inline int chunks_for(int span) { return std::max(1, (span + kern::kChunk - 1) / kern::kChunk); }
 
 // What every parent of a level shares (disparities at the fine level).
 struct Rule {
