@@ -146,22 +146,38 @@ TEST(Refine, EdgesAndSmoothingMatchScalar) {
     }
     std::vector<std::uint8_t> want(n), got(n);
     edges_scalar(rows[0].data(), rows[1].data(), rows[2].data(), w, 0, w, 1.0f, want.data());
-    std::vector<float> five[5];
-    for (auto& row : five) row = padded_row(r, w);
-    const float* five_rows[5];
-    for (int k = 0; k < 5; ++k) five_rows[k] = five[k].data() + 2;
-    std::vector<float> along_want(n), down_want(n);
-    smooth_along_scalar(five[0].data() + 2, 0, w, along_want.data());
-    smooth_down_scalar(five_rows, 0, w, down_want.data());
+    // grey levels with 2 replicated values each side; smoothed-along sums
+    // of up to 16 x 255 for the pass down
+    std::vector<std::uint8_t> grey(n + 4);
+    for (int x = 0; x < w; ++x) grey[static_cast<std::size_t>(x) + 2] = static_cast<std::uint8_t>(r.pick(0, 255));
+    grey[0] = grey[1] = grey[2];
+    grey[n + 2] = grey[n + 3] = grey[n + 1];
+    std::vector<std::uint16_t> five[5];
+    for (auto& row : five) {
+      row.resize(n);
+      for (auto& v : row) v = static_cast<std::uint16_t>(r.pick(0, 4080));
+    }
+    const std::uint16_t* five_rows[5];
+    for (int k = 0; k < 5; ++k) five_rows[k] = five[k].data();
+    const float offset = r.uniform(0.0f, 65280.0f), scale = r.uniform(1e-5f, 1e-3f);
+    std::vector<std::uint16_t> along_want(n);
+    std::vector<float> down_want(n);
+    smooth_along_scalar(grey.data() + 2, 0, w, along_want.data());
+    smooth_down_scalar(five_rows, 0, w, offset, scale, down_want.data());
+    const RowMoments moments_want = row_moments_scalar(grey.data() + 2, 0, w);
     for_each_target([&] {
       std::fill(got.begin(), got.end(), 7);
       edges(rows[0].data(), rows[1].data(), rows[2].data(), w, 1.0f, got.data());
       ASSERT_EQ(got, want);
-      std::vector<float> along(n, 9.0f), down(n, 9.0f);
-      smooth_along(five[0].data() + 2, w, along.data());
-      smooth_down(five_rows, w, down.data());
-      expect_same_bits(along, along_want, "along");
+      std::vector<std::uint16_t> along(n, 9);
+      std::vector<float> down(n, 9.0f);
+      smooth_along(grey.data() + 2, w, along.data());
+      smooth_down(five_rows, w, offset, scale, down.data());
+      ASSERT_EQ(along, along_want);
       expect_same_bits(down, down_want, "down");
+      const RowMoments m = row_moments(grey.data() + 2, w);
+      ASSERT_EQ(m.sum, moments_want.sum);
+      ASSERT_EQ(m.sum_sq, moments_want.sum_sq);
     });
   }
 }

@@ -36,64 +36,50 @@ void replicate_ends(float* r, int w) {
   r[w] = r[w + 1] = r[w - 1];
 }
 
-// Grey level -> (g - mean) / deviation of the image. Sums from the
-// histogram: integers, exact in double, so the same mean and deviation as
-// summing the pixels.
-std::array<float, 256> normalisation(const Gray8& img) {
-  std::array<std::uint64_t, 256> hist{};
-  for (int y = 0; y < img.height(); ++y) {
-    const std::uint8_t* r = img.row(y);
-    for (int x = 0; x < img.width(); ++x) ++hist[r[x]];
-  }
-  double s = 0, ss = 0;
-  for (int g = 0; g < 256; ++g) {
-    s += static_cast<double>(hist[static_cast<std::size_t>(g)]) * g;
-    ss += static_cast<double>(hist[static_cast<std::size_t>(g)]) * g * g;
-  }
-  const double n = static_cast<double>(img.width()) * img.height();
-  const double mean = s / n;
-  const double sd = std::sqrt(std::max(1e-6, ss / n - mean * mean));
-  std::array<float, 256> value{};
-  for (int g = 0; g < 256; ++g) value[static_cast<std::size_t>(g)] = static_cast<float>((g - mean) / sd);
-  return value;
-}
-
-// The image normalised, then smoothed by the binomial 1-4-6-4-1 (sigma =
-// 1 px), separable, in a fixed order of operations (not cv::GaussianBlur,
-// whose SIMD paths may sum in a different order per architecture). The
-// smoothing takes out the content near the sampling limit, where every
-// interpolant's position error is largest. Each row is normalised into a
-// row buffer and smoothed along from there into the image; the pass down
-// then works in place (a fresh image-sized buffer costs more in page
-// faults here than the filter itself) with copies of the two original rows
-// above the one being written.
+// The image smoothed by the binomial 1-4-6-4-1 (sigma = 1 px), separable,
+// and normalised to (g - mean) / deviation of the image. The smoothing
+// takes out the content near the sampling limit, where every interpolant's
+// position error is largest. It runs in integers, exactly (not
+// cv::GaussianBlur, whose SIMD paths may round differently per
+// architecture), and the normalisation is one subtraction and one product
+// per pixel in float: the same bits everywhere. Smoothing and normalising
+// commute (the weights sum to 256 x 256); the mean and deviation come from
+// exact integer sums. One pass: a ring of five rows smoothed along feeds
+// each output row.
 FloatImage prepared(const Gray8& img) {
-  const std::array<float, 256> value = normalisation(img);
   FloatImage f;
   f.w = img.width();
   f.h = img.height();
   f.v.resize(static_cast<std::size_t>(f.w + 4) * f.h);
   const auto w = static_cast<std::size_t>(f.w);
-  std::vector<float> norm(w + 4), above2(w), above1(w), here(w), out(w);
+  std::uint64_t s = 0, ss = 0;
   for (int y = 0; y < f.h; ++y) {
-    const std::uint8_t* g = img.row(y);
-    float* r = norm.data() + 2;
-    for (int x = 0; x < f.w; ++x) r[x] = value[g[x]];
-    replicate_ends(r, f.w);
-    refine_rows::smooth_along(r, f.w, f.row(y));
-    replicate_ends(f.row(y), f.w);
+    const refine_rows::RowMoments m = refine_rows::row_moments(img.row(y), f.w);
+    s += m.sum;
+    ss += m.sum_sq;
   }
-  std::copy_n(f.row(0), w, above2.data());
-  std::copy_n(f.row(0), w, above1.data());
+  const double n = static_cast<double>(f.w) * f.h;
+  const double mean = static_cast<double>(s) / n;
+  const double sd = std::sqrt(std::max(1e-6, static_cast<double>(ss) / n - mean * mean));
+  const auto offset = static_cast<float>(256.0 * mean), scale = static_cast<float>(1.0 / (256.0 * sd));
+
+  std::vector<std::uint8_t> padded(w + 4);
+  std::array<std::vector<std::uint16_t>, 5> ring;
+  for (auto& r : ring) r.resize(w);
+  auto smooth_row_along = [&](int y) {
+    const std::uint8_t* g = img.row(y);
+    std::copy_n(g, w, padded.data() + 2);
+    padded[0] = padded[1] = g[0];
+    padded[w + 2] = padded[w + 3] = g[w - 1];
+    refine_rows::smooth_along(padded.data() + 2, f.w, ring[static_cast<std::size_t>(y % 5)].data());
+  };
+  for (int y = 0; y < std::min(2, f.h); ++y) smooth_row_along(y);
   for (int y = 0; y < f.h; ++y) {
-    const float* rows[5] = {above2.data(), above1.data(), f.row(y), f.row(std::min(y + 1, f.h - 1)),
-                            f.row(std::min(y + 2, f.h - 1))};
-    refine_rows::smooth_down(rows, f.w, out.data());
-    std::copy_n(f.row(y), w, here.data());
-    std::copy_n(out.data(), w, f.row(y));
+    if (y + 2 < f.h) smooth_row_along(y + 2);
+    const std::uint16_t* rows[5];
+    for (int k = 0; k < 5; ++k) rows[k] = ring[static_cast<std::size_t>(std::clamp(y - 2 + k, 0, f.h - 1) % 5)].data();
+    refine_rows::smooth_down(rows, f.w, offset, scale, f.row(y));
     replicate_ends(f.row(y), f.w);
-    std::swap(above2, above1);
-    std::swap(above1, here);
   }
   return f;
 }

@@ -93,14 +93,26 @@ void edges_scalar(const float* up, const float* d, const float* dn, int w, int x
   }
 }
 
-void smooth_along_scalar(const float* in, int x0, int x1, float* out) {
+void smooth_along_scalar(const std::uint8_t* in, int x0, int x1, std::uint16_t* out) {
   for (int x = x0; x < x1; ++x)
-    out[x] = (in[x - 2] + 4.0f * in[x - 1] + 6.0f * in[x] + 4.0f * in[x + 1] + in[x + 2]) * 0.0625f;
+    out[x] = static_cast<std::uint16_t>(in[x - 2] + 4 * in[x - 1] + 6 * in[x] + 4 * in[x + 1] + in[x + 2]);
 }
 
-void smooth_down_scalar(const float* const* rows, int x0, int x1, float* out) {
-  const float *a = rows[0], *b = rows[1], *c = rows[2], *d = rows[3], *e = rows[4];
-  for (int x = x0; x < x1; ++x) out[x] = (a[x] + 4.0f * b[x] + 6.0f * c[x] + 4.0f * d[x] + e[x]) * 0.0625f;
+void smooth_down_scalar(const std::uint16_t* const* rows, int x0, int x1, float offset, float scale, float* out) {
+  const std::uint16_t *a = rows[0], *b = rows[1], *c = rows[2], *d = rows[3], *e = rows[4];
+  for (int x = x0; x < x1; ++x) {
+    const int s = a[x] + 4 * b[x] + 6 * c[x] + 4 * d[x] + e[x];
+    out[x] = (static_cast<float>(s) - offset) * scale;
+  }
+}
+
+RowMoments row_moments_scalar(const std::uint8_t* in, int x0, int x1) {
+  RowMoments m;
+  for (int x = x0; x < x1; ++x) {
+    m.sum += in[x];
+    m.sum_sq += static_cast<std::uint64_t>(in[x]) * in[x];
+  }
+  return m;
 }
 
 }  // namespace sw::core::refine_rows
@@ -231,34 +243,59 @@ void Edges(const float* up, const float* d, const float* dn, int w, float step, 
   edges_scalar(up, d, dn, w, std::max(x, std::min(1, w)), w, step, use);
 }
 
-void SmoothAlong(const float* in, int w, float* out) {
-  const DF df;
-  const int N = static_cast<int>(hn::Lanes(df));
-  const auto k4 = hn::Set(df, 4.0f), k6 = hn::Set(df, 6.0f), k16 = hn::Set(df, 0.0625f);
+void SmoothAlong(const std::uint8_t* in, int w, std::uint16_t* out) {
+  const hn::ScalableTag<std::uint16_t> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
+  const int N = static_cast<int>(hn::Lanes(d16));
+  auto at = [&](int x) { return hn::PromoteTo(d16, hn::LoadU(d8, in + x)); };
   int x = 0;
   for (; x + N <= w; x += N) {
-    auto s = hn::Add(hn::LoadU(df, in + x - 2), hn::Mul(k4, hn::LoadU(df, in + x - 1)));
-    s = hn::Add(s, hn::Mul(k6, hn::LoadU(df, in + x)));
-    s = hn::Add(s, hn::Mul(k4, hn::LoadU(df, in + x + 1)));
-    s = hn::Add(s, hn::LoadU(df, in + x + 2));
-    hn::StoreU(hn::Mul(s, k16), df, out + x);
+    const auto c = at(x);
+    auto s = hn::Add(at(x - 2), at(x + 2));
+    s = hn::Add(s, hn::ShiftLeft<2>(hn::Add(at(x - 1), at(x + 1))));
+    s = hn::Add(s, hn::Add(hn::ShiftLeft<2>(c), hn::ShiftLeft<1>(c)));
+    hn::StoreU(s, d16, out + x);
   }
   smooth_along_scalar(in, x, w, out);
 }
 
-void SmoothDown(const float* const* rows, int w, float* out) {
+void SmoothDown(const std::uint16_t* const* rows, int w, float offset, float scale, float* out) {
   const DF df;
+  const DI di;
+  const hn::Rebind<std::uint32_t, DF> d32;
+  const hn::Rebind<std::uint16_t, DF> d16;
   const int N = static_cast<int>(hn::Lanes(df));
-  const auto k4 = hn::Set(df, 4.0f), k6 = hn::Set(df, 6.0f), k16 = hn::Set(df, 0.0625f);
+  const auto off = hn::Set(df, offset), sc = hn::Set(df, scale);
+  auto at = [&](int k, int x) { return hn::PromoteTo(d32, hn::LoadU(d16, rows[k] + x)); };
   int x = 0;
   for (; x + N <= w; x += N) {
-    auto s = hn::Add(hn::LoadU(df, rows[0] + x), hn::Mul(k4, hn::LoadU(df, rows[1] + x)));
-    s = hn::Add(s, hn::Mul(k6, hn::LoadU(df, rows[2] + x)));
-    s = hn::Add(s, hn::Mul(k4, hn::LoadU(df, rows[3] + x)));
-    s = hn::Add(s, hn::LoadU(df, rows[4] + x));
-    hn::StoreU(hn::Mul(s, k16), df, out + x);
+    const auto c = at(2, x);
+    auto s = hn::Add(at(0, x), at(4, x));
+    s = hn::Add(s, hn::ShiftLeft<2>(hn::Add(at(1, x), at(3, x))));
+    s = hn::Add(s, hn::Add(hn::ShiftLeft<2>(c), hn::ShiftLeft<1>(c)));
+    const auto f = hn::ConvertTo(df, hn::BitCast(di, s));  // s < 2^16: exact
+    hn::StoreU(hn::Mul(hn::Sub(f, off), sc), df, out + x);
   }
-  smooth_down_scalar(rows, x, w, out);
+  smooth_down_scalar(rows, x, w, offset, scale, out);
+}
+
+RowMoments MomentsOfRow(const std::uint8_t* in, int w) {
+  const hn::ScalableTag<std::uint32_t> d32;
+  const hn::Rebind<std::uint8_t, decltype(d32)> d8;
+  const int N = static_cast<int>(hn::Lanes(d32));
+  // at most w values of up to 255^2 in all: 32 bits hold rows of 66,000
+  // pixels
+  auto s = hn::Zero(d32), ss = hn::Zero(d32);
+  int x = 0;
+  for (; x + N <= w; x += N) {
+    const auto g = hn::PromoteTo(d32, hn::LoadU(d8, in + x));
+    s = hn::Add(s, g);
+    ss = hn::Add(ss, hn::Mul(g, g));
+  }
+  RowMoments m = row_moments_scalar(in, x, w);
+  m.sum += hn::GetLane(hn::SumOfLanes(d32, s));  // the lanes' total fits 32 bits too
+  m.sum_sq += hn::GetLane(hn::SumOfLanes(d32, ss));
+  return m;
 }
 
 }  // namespace sw::core::refine_rows::HWY_NAMESPACE
@@ -273,6 +310,7 @@ HWY_EXPORT(UpdateRow);
 HWY_EXPORT(Edges);
 HWY_EXPORT(SmoothAlong);
 HWY_EXPORT(SmoothDown);
+HWY_EXPORT(MomentsOfRow);
 
 void terms(const float* il, const float* ir, int w, const float* d, const std::uint8_t* use, float* rj, float* jj,
            float* jjd) {
@@ -284,7 +322,10 @@ void update_row(const Update& u, int w) { HWY_DYNAMIC_DISPATCH(UpdateRow)(u, w);
 void edges(const float* up, const float* d, const float* dn, int w, float step, std::uint8_t* use) {
   HWY_DYNAMIC_DISPATCH(Edges)(up, d, dn, w, step, use);
 }
-void smooth_along(const float* in, int w, float* out) { HWY_DYNAMIC_DISPATCH(SmoothAlong)(in, w, out); }
-void smooth_down(const float* const* rows, int w, float* out) { HWY_DYNAMIC_DISPATCH(SmoothDown)(rows, w, out); }
+void smooth_along(const std::uint8_t* in, int w, std::uint16_t* out) { HWY_DYNAMIC_DISPATCH(SmoothAlong)(in, w, out); }
+void smooth_down(const std::uint16_t* const* rows, int w, float offset, float scale, float* out) {
+  HWY_DYNAMIC_DISPATCH(SmoothDown)(rows, w, offset, scale, out);
+}
+RowMoments row_moments(const std::uint8_t* in, int w) { return HWY_DYNAMIC_DISPATCH(MomentsOfRow)(in, w); }
 }  // namespace sw::core::refine_rows
 #endif

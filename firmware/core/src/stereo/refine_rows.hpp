@@ -48,12 +48,21 @@ void edges(const float* up, const float* d, const float* dn, int w, float step, 
 void edges_scalar(const float* up, const float* d, const float* dn, int w, int x0, int x1, float step,
                   std::uint8_t* use);
 
-// Binomial 1-4-6-4-1 smoothing (sigma = 1 px) of 5 values per pixel, added in
-// that order and scaled by 1/16: along a row (`in` has 2 valid values
-// before and after each end) or down a column (five rows).
-void smooth_along(const float* in, int w, float* out);
-void smooth_along_scalar(const float* in, int x0, int x1, float* out);
-void smooth_down(const float* const* rows, int w, float* out);
-void smooth_down_scalar(const float* const* rows, int x0, int x1, float* out);
+// Binomial 1-4-6-4-1 smoothing (sigma = 1 px) in integers, exact: along a
+// row of grey levels (`in` has 2 replicated values before and after each
+// end) into sums of up to 16 x 255, then down five such rows, normalised:
+// out = (float(a + 4b + 6c + 4d + e) - offset) * scale (sums of up to
+// 256 x 255, exact in float; one subtraction and one product per pixel).
+void smooth_along(const std::uint8_t* in, int w, std::uint16_t* out);
+void smooth_along_scalar(const std::uint8_t* in, int x0, int x1, std::uint16_t* out);
+void smooth_down(const std::uint16_t* const* rows, int w, float offset, float scale, float* out);
+void smooth_down_scalar(const std::uint16_t* const* rows, int x0, int x1, float offset, float scale, float* out);
+
+// Sums of the grey levels of a row and of their squares, exact.
+struct RowMoments {
+  std::uint64_t sum = 0, sum_sq = 0;
+};
+RowMoments row_moments(const std::uint8_t* in, int w);
+RowMoments row_moments_scalar(const std::uint8_t* in, int x0, int x1);
 
 }  // namespace sw::core::refine_rows
