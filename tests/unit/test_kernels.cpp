@@ -22,7 +22,7 @@ using test::for_each_target;
 TEST(Kernels, CostWindowMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 300; ++trial) {
-    const int w = kChunk * r.uniform(1, 4);
+    const int w = kUnit * r.uniform(1, 8);
     const int words = r.uniform(1, 2);
     std::vector<std::uint32_t> a(w + 64), b(w + 64);
     for (auto& v : a) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
@@ -40,23 +40,24 @@ TEST(Kernels, CostWindowMatchesScalar) {
   }
 }
 
-// The slot sweep's kernel for a window with every lane a candidate, held
-// against the scalar twin of the general one called for that case.
-TEST(Kernels, CostFull16MatchesScalar) {
+// The slot sweep's kernels for a window with every lane a candidate (16 or
+// 8 lanes), held against the scalar twin of the general one for that case.
+TEST(Kernels, CostFullMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 300; ++trial) {
     const int words = r.uniform(1, 2);
+    const int w = trial % 2 ? kChunk : kUnit;
     std::vector<std::uint32_t> a(kChunk + 64), b(kChunk + 64);
     for (auto& v : a) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
     for (auto& v : b) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
     const auto l0 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu, l1 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
     std::vector<std::uint16_t> ref(kChunk + 32, 7), got(kChunk + 32, 7);
-    cost_window_scalar(a.data(), b.data(), l0, l1, words, kChunk, 0, kChunk, ref.data());
+    cost_window_scalar(a.data(), b.data(), l0, l1, words, w, 0, w, ref.data());
     for_each_target([&] {
       std::fill(got.begin(), got.end(), 7);
-      cost_full16(a.data(), b.data(), l0, l1, words, got.data());
-      for (int k = 0; k < kChunk; ++k) ASSERT_EQ(got[k], ref[k]) << "lane " << k << " words " << words;
-      for (int k = kChunk; k < kChunk + 32; ++k) ASSERT_EQ(got[k], 7) << "wrote past the window";
+      (w == kChunk ? cost_full16 : cost_full8)(a.data(), b.data(), l0, l1, words, got.data());
+      for (int k = 0; k < w; ++k) ASSERT_EQ(got[k], ref[k]) << "lane " << k << " words " << words << " w " << w;
+      for (int k = w; k < kChunk + 32; ++k) ASSERT_EQ(got[k], 7) << "wrote past the window";
     });
   }
 }
@@ -64,7 +65,7 @@ TEST(Kernels, CostFull16MatchesScalar) {
 TEST(Kernels, SelectWinnerMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {
-    const int w = kChunk * r.uniform(1, 4);
+    const int w = kUnit * r.uniform(1, 8);
     std::vector<std::uint16_t> s(w);
     // few distinct values: many ties, so "first index of the minimum" matters
     const int spread = trial % 2 ? 10 : 60000;
@@ -105,7 +106,7 @@ namespace {
 TEST(Kernels, RightMinMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 500; ++trial) {
-    const int w = kChunk * r.uniform(1, 4);
+    const int w = kUnit * r.uniform(1, 8);
     std::vector<std::uint16_t> s(w), best0(w + 16), disp0(w + 16);
     const int spread = trial % 2 ? 12 : 60000;
     for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, spread));
@@ -123,26 +124,28 @@ TEST(Kernels, RightMinMatchesScalar) {
   }
 }
 
-// The fused kernel of a whole window against the two scalar twins in order.
-TEST(Kernels, SelectFull16MatchesRightMinThenSelectWinner) {
+// The fused kernel of a whole window (16 or 8 lanes) against the two
+// scalar twins in order.
+TEST(Kernels, SelectFullMatchesRightMinThenSelectWinner) {
   Rng r;
   for (int trial = 0; trial < 1000; ++trial) {
-    std::vector<std::uint16_t> s(kChunk), best0(kChunk), disp0(kChunk);
-    const int spread = trial % 2 ? 12 : 60000;
+    const int w = trial % 2 ? kChunk : kUnit;
+    std::vector<std::uint16_t> s(w), best0(w + 8), disp0(w + 8);
+    const int spread = trial % 4 < 2 ? 12 : 60000;
     for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, spread));
     for (auto& v : best0) v = static_cast<std::uint16_t>(r.uniform(0, spread));
     for (auto& v : disp0) v = static_cast<std::uint16_t>(r.uniform(0, 4000));
     const int lo = r.uniform(0, 3000);
     auto best_ref = best0, disp_ref = disp0;
-    right_min_scalar(s.data(), kChunk, 0, kChunk, lo, best_ref.data(), disp_ref.data());
-    const Winner ref = select_winner_scalar(s.data(), kChunk, 0, kChunk);
+    right_min_scalar(s.data(), w, 0, w, lo, best_ref.data(), disp_ref.data());
+    const Winner ref = select_winner_scalar(s.data(), w, 0, w);
     for_each_target([&] {
       auto best = best0, disp = disp0;
-      const Winner got = select_full16(s.data(), lo, best.data(), disp.data());
+      const Winner got = (w == kChunk ? select_full16 : select_full8)(s.data(), lo, best.data(), disp.data());
       ASSERT_EQ(got.best, ref.best);
       ASSERT_EQ(got.index, ref.index);
       ASSERT_EQ(got.second, ref.second);
-      ASSERT_EQ(best, best_ref);
+      ASSERT_EQ(best, best_ref);  // including the lanes past the window, untouched
       ASSERT_EQ(disp, disp_ref);
     });
   }
@@ -158,7 +161,7 @@ TEST(Kernels, PixelPathsMatchesScalarIncludingPathStarts) {
   std::vector<std::uint16_t> all_inf(3 * 64 + 2 * kChunk, kInf);
   for (int trial = 0; trial < 400; ++trial) {
     const int paths = trial % 2 ? 4 : 2;
-    const int w = kChunk * r.uniform(1, 4);
+    const int w = kUnit * r.uniform(1, 8);
     std::vector<std::vector<std::uint16_t>> preds(4, std::vector<std::uint16_t>(3 * 64 + 2 * kChunk + 64, kInf));
     const std::uint16_t* prev[4];
     std::uint16_t minq[4], p2[4];
@@ -169,7 +172,7 @@ TEST(Kernels, PixelPathsMatchesScalarIncludingPathStarts) {
         p2[j] = 0;
         continue;
       }
-      const int wq = kChunk * r.uniform(1, 4);
+      const int wq = kUnit * r.uniform(1, 8);
       minq[j] = kInf;
       for (int k = 0; k < wq; ++k) {
         preds[j][pad + k] = static_cast<std::uint16_t>(r.uniform(0, 3000));

@@ -88,10 +88,11 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
         p.sgm.paths = paths;
         p.sgm.census = cw;
         const MatchResult slots = match(c.l, c.r, p, pool);
-        // levels are coarsest first; the finer ones are one chunk wide
+        // levels are coarsest first; the finer ones are 16 lanes wide, the
+        // finest 8
         EXPECT_EQ(slots.levels[0].mean_window, k.coarsest_width) << k.scene << " " << k.max_disp;
         for (std::size_t l = 1; l < slots.levels.size(); ++l)
-          EXPECT_EQ(slots.levels[l].mean_window, 16.0) << k.scene << " level " << l;
+          EXPECT_EQ(slots.levels[l].mean_window, l + 1 == slots.levels.size() ? 8.0 : 16.0) << k.scene << " level " << l;
         p.sgm.slot_sweep = false;
         EXPECT_TRUE(same_bits(slots.disp, match(c.l, c.r, p, pool).disp))
             << k.scene << " " << k.max_disp << " paths " << paths;
@@ -218,9 +219,37 @@ TEST(Windows, FollowTheCoarseEstimateAndWidenWhereItIsMissing) {
   EXPECT_GE(w.lo[blind] + w.w(blind), 21);
   EXPECT_EQ(w.total(), [&] {
     std::size_t s = 0;
-    for (std::size_t i = 0; i < w.chunks.size(); ++i) s += static_cast<std::size_t>(w.w(i));
+    for (std::size_t i = 0; i < w.units.size(); ++i) s += static_cast<std::size_t>(w.w(i));
     return s;
   }());
+}
+
+// A single grey level over the census window: all of a uniform frame, none
+// of noise, the uniform half of a half-and-half frame (less the band where
+// the window straddles the seam), and nothing of what `skip` leaves out.
+TEST(Postprocess, FlatFractionCountsSingleGreyCensusWindows) {
+  app::ThreadPool pool(2);
+  const int W = 64, H = 40;
+  Gray8 uniform(W, H), noise(W, H), half(W, H), skip(W, H);
+  std::uint32_t state = 12345;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      state = state * 1664525u + 1013904223u;
+      const auto v = static_cast<std::uint8_t>(state >> 24);
+      uniform.at(x, y) = 90;
+      noise.at(x, y) = v;
+      half.at(x, y) = x < W / 2 ? 90 : v;
+      skip.at(x, y) = x < W / 2 ? 1 : 0;
+    }
+  EXPECT_DOUBLE_EQ(flat_fraction(uniform, 2, 2, 0, 0, W, H, nullptr, pool), 1.0);
+  EXPECT_LT(flat_fraction(noise, 2, 2, 0, 0, W, H, nullptr, pool), 0.01);
+  // columns 0 .. W/2 - 3 see only the uniform half through a 5-wide window
+  EXPECT_NEAR(flat_fraction(half, 2, 2, 0, 0, W, H, nullptr, pool), (W / 2 - 2) / static_cast<double>(W), 0.01);
+  EXPECT_LT(flat_fraction(half, 2, 2, 0, 0, W, H, &skip, pool), 0.01);
+  // a 9x7 window reaches further across the seam
+  EXPECT_NEAR(flat_fraction(half, 4, 3, 0, 0, W, H, nullptr, pool), (W / 2 - 4) / static_cast<double>(W), 0.01);
+  // the rectangle
+  EXPECT_DOUBLE_EQ(flat_fraction(half, 2, 2, 0, 0, W / 4, H, nullptr, pool), 1.0);
 }
 
 TEST(Postprocess, SpecklesGoAndSmallEnclosedHolesAreFilledWithTheFartherSurface) {

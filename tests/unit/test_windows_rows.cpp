@@ -34,7 +34,8 @@ TEST(WindowsRows, ParentWindowsMatchScalar) {
     rule.lo_min = r.pick(0, 20);
     rule.hi_max = rule.lo_min + r.pick(1, 300);
     rule.full = rule.hi_max - rule.lo_min + 1;
-    rule.widest = 16 * r.pick(1, 3);
+    rule.widest = 8 * r.pick(1, 6);
+    rule.narrowest = 8 * r.pick(1, rule.widest / 8);
     const auto un = static_cast<std::size_t>(n);
     std::vector<float> mn(un), mx(un), own(un), wmn(un), wmx(un);
     for (std::size_t i = 0; i < un; ++i) {
@@ -63,8 +64,8 @@ TEST(WindowsRows, ParentWindowsMatchScalar) {
       // what any window must satisfy, whatever computed it
       ASSERT_GE(lo_want[i], rule.lo_min);
       ASSERT_GE(ch_want[i], 1);
-      ASSERT_LE(16 * ch_want[i], std::max(rule.widest, 16 * ((rule.full + 15) / 16)));
-      if (16 * ch_want[i] >= rule.full) cases[3]++;
+      ASSERT_LE(8 * ch_want[i], std::max(rule.widest, 8 * ((rule.full + 7) / 8)));
+      if (8 * ch_want[i] >= rule.full) cases[3]++;
     }
     test::for_each_target([&] {
       std::vector<std::int16_t> lo(un, -7);

@@ -5,11 +5,19 @@
 #include <cmath>
 
 #include "sw/core/image/error.hpp"
+#include "sw/core/stereo/postprocess.hpp"
 
 namespace sw::app {
 namespace {
 using Clock = std::chrono::steady_clock;
 double ms(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+// A view of which more than this fraction sees a single grey level over
+// the census window is refused as textureless: the matcher would still
+// give disparities there, carried in from the few textured pixels (a
+// uniform frame got 55-68 % of its region "measured"). Scenes with texture
+// are far below: 0-1.9 % of the rendered test scenes' rectified views
+// (pile-2.5m-2m3 the most), and sensor noise keeps real frames lower.
+constexpr double kMaxFlatFraction = 0.5;
 }  // namespace
 
 Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex, const MeasurerSettings& s)
@@ -36,6 +44,18 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
       b = core::remap(r, map_r_, &out_r);
   });
   const double t_remap = ms(t0);
+  {
+    const int W = a.width(), H = a.height();
+    const bool wide = mp_.sgm.census == core::CensusWindow::k9x7;
+    const double flat = core::flat_fraction(
+        a, wide ? 4 : 2, wide ? 3 : 2, static_cast<int>(std::floor(set_.roi[0] * W)),
+        static_cast<int>(std::floor(set_.roi[1] * H)), static_cast<int>(std::ceil(set_.roi[2] * W)),
+        static_cast<int>(std::ceil(set_.roi[3] * H)), &out_l, ex_);
+    if (flat > kMaxFlatFraction)
+      throw core::Error(core::ErrorCode::kNoTexture, "the view has no texture: " + std::to_string(100 * flat) +
+                                                         " % of the region of interest is a single grey level over "
+                                                         "the census window (dark, overexposed or covered?)");
+  }
   core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
   m.times.insert(m.times.begin(), {"rectify", t_remap});
   core::mask_unseen(m.disp, out_l, out_r, set_.border_px);

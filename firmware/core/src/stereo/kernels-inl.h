@@ -17,37 +17,51 @@ HWY_BEFORE_NAMESPACE();
 namespace sw::core::kern::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// Windows are multiples of 16 lanes: never use more than 16 u16 lanes, so
-// AVX-512 does not read past a 16-lane window.
+// Windows are multiples of 8 lanes (kUnit): a kernel runs over a window
+// in vectors of at most 16 u16 lanes when its width is a multiple of 16,
+// else of at most 8, so no vector reads or writes past the window.
 using D16 = hn::CappedTag<std::uint16_t, kChunk>;
 using DI16 = hn::RebindToSigned<D16>;
+using D8 = hn::CappedTag<std::uint16_t, kUnit>;
 
 // 32-bit lane indices 0..15, loaded (Highway 1.0.3's Iota is a scalar loop).
 alignas(64) static constexpr std::int32_t kLaneIndex32[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 
 using D32 = hn::CappedTag<std::uint32_t, kChunk>;
+using D32x8 = hn::CappedTag<std::uint32_t, kUnit>;
+
+// Runs body(tag) with the u16 tag for a window of w lanes (see D8).
+template <class Body>
+HWY_INLINE void WithWindowTag(int w, const Body& body) {
+  if (w % kChunk == 0)
+    body(D16());
+  else
+    body(D8());
+}
 
 // Hamming costs of one vector of candidates: popcount(left ^ right) of the
 // first census word, plus that of the second when there are two.
-HWY_INLINE hn::Vec<D32> Hamming(const std::uint32_t* rrev0, const std::uint32_t* rrev1, hn::Vec<D32> l0,
-                                hn::Vec<D32> l1, bool two_words) {
-  const D32 d32;
+template <class V>
+HWY_INLINE V Hamming(const std::uint32_t* rrev0, const std::uint32_t* rrev1, V l0, V l1, bool two_words) {
+  const hn::DFromV<V> d32;
   auto c = hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev0), l0));
   if (two_words) c = hn::Add(c, hn::PopulationCount(hn::Xor(hn::LoadU(d32, rrev1), l1)));
   return c;
 }
 
 // One vector of costs stored as 16-bit lanes.
-HWY_INLINE void StoreCosts(hn::Vec<D32> c, std::uint16_t* cost) {
-  const hn::RebindToSigned<D32> di32;
-  const hn::Rebind<std::uint16_t, D32> d16;
+template <class V>
+HWY_INLINE void StoreCosts(V c, std::uint16_t* cost) {
+  const hn::DFromV<V> d32;
+  const hn::RebindToSigned<decltype(d32)> di32;
+  const hn::Rebind<std::uint16_t, decltype(d32)> d16;
   hn::StoreU(hn::DemoteTo(d16, hn::BitCast(di32, c)), d16, cost);
 }
 
-HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
-                int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
-  const D32 d32;
-  const hn::RebindToSigned<D32> di32;
+template <class DW>
+HWY_INLINE void CostWindowOf(DW d32, const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
+                             std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  const hn::RebindToSigned<DW> di32;
   const std::size_t N = hn::Lanes(d32);
   const auto l0 = hn::Set(d32, left0);
   const auto l1 = hn::Set(d32, left1);
@@ -65,16 +79,25 @@ HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev
   }
 }
 
-// CostWindow of a whole 16-lane window whose lanes are all candidates (the
-// slot sweep's interior pixels), the word count fixed at compile time: no
-// lane mask, no test of the word count per pixel. The same costs as
-// CostWindow with w = 16, valid_begin = 0, valid_end = 16.
-template <int kWords>
+HWY_INLINE void CostWindow(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                           int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  if (w % kChunk == 0)
+    CostWindowOf(D32(), rrev0, rrev1, left0, left1, words, w, valid_begin, valid_end, cost);
+  else
+    CostWindowOf(D32x8(), rrev0, rrev1, left0, left1, words, w, valid_begin, valid_end, cost);
+}
+
+// CostWindow of a whole window of kWidth = 16 or 8 lanes whose lanes are
+// all candidates (the slot sweep's interior pixels), the word count fixed
+// at compile time: no lane mask, no test of the word count per pixel. The
+// same costs as CostWindow with w = kWidth, valid_begin = 0, valid_end = w.
+template <int kWords, int kWidth = kChunk>
 HWY_INLINE void CostFull16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                            std::uint32_t left1, std::uint16_t* cost) {
-  const D32 d32;
+  static_assert(kWidth == kChunk || kWidth == kUnit);
+  const hn::CappedTag<std::uint32_t, kWidth> d32;
   const auto l0 = hn::Set(d32, left0), l1 = hn::Set(d32, left1);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(kChunk); k += hn::Lanes(d32))
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kWidth); k += hn::Lanes(d32))
     StoreCosts(Hamming(rrev0 + k, rrev1 + k, l0, l1, kWords == 2), cost + k);
 }
 
@@ -107,11 +130,10 @@ HWY_INLINE std::uint16_t MinLane(D d, hn::Vec<D> v) {
 // path j's predecessor values (already shifted to this pixel's window);
 // a path start is a predecessor of all +inf with minq = 0 and P2 = 0, which
 // gives exactly L = C. Writes L of path j to out[j], min to mins[j].
-template <int kPaths>
-HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
-                           const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out,
-                           std::uint16_t* mins, std::uint16_t* sum) {
-  const D16 d;
+template <int kPaths, class D>
+HWY_INLINE void PixelPathsOf(D d, const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                             const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out,
+                             std::uint16_t* mins, std::uint16_t* sum) {
   const std::size_t N = hn::Lanes(d);
   const auto vp1 = hn::Set(d, p1);
   // Running minima live in memory, not in an array of vectors: SVE vector
@@ -138,19 +160,30 @@ HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const
   for (int j = 0; j < kPaths; ++j) mins[j] = MinLane(d, hn::Load(d, run_min[j]));
 }
 
+template <int kPaths>
+HWY_INLINE void PixelPaths(const std::uint16_t* cost, const std::uint16_t* const* prev, const std::uint16_t* minq,
+                           const std::uint16_t* p2, std::uint16_t p1, int w, std::uint16_t* const* out,
+                           std::uint16_t* mins, std::uint16_t* sum) {
+  if (w % kChunk == 0)
+    PixelPathsOf<kPaths>(D16(), cost, prev, minq, p2, p1, w, out, mins, sum);
+  else
+    PixelPathsOf<kPaths>(D8(), cost, prev, minq, p2, p1, w, out, mins, sum);
+}
+
 // Lane indices 0..15, loaded rather than built: Highway 1.0.3's Iota is a
 // scalar loop over the lanes, far too slow for a per-pixel kernel.
 alignas(64) static constexpr std::int16_t kLaneIndex[kChunk] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 
-// Lane indices k, k+1, ... of the chunk starting at k.
-HWY_INLINE hn::Vec<DI16> LaneIndex(DI16 di, std::size_t k) {
+// Lane indices k, k+1, ... of the vector starting at k.
+template <class DI>
+HWY_INLINE hn::Vec<DI> LaneIndex(DI di, std::size_t k) {
   return hn::Add(hn::Load(di, kLaneIndex), hn::Set(di, static_cast<std::int16_t>(k)));
 }
 
-// Sums of the chunk starting at k, +inf on lanes outside [lo, hi).
-template <class V>
-HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* sums, std::size_t k, int lo, int hi) {
-  const DI16 di;
+// Sums of the vector starting at k, +inf on lanes outside [lo, hi).
+template <class D>
+HWY_INLINE hn::Vec<D> MaskedSum(D d, const std::uint16_t* sums, std::size_t k, int lo, int hi) {
+  const hn::RebindToSigned<D> di;
   const auto s = hn::LoadU(d, sums + k);
   const auto idx = LaneIndex(di, k);
   // Highway 1.0.3 has no integer Ge/Le on x86: idx >= lo is idx > lo - 1.
@@ -159,51 +192,60 @@ HWY_INLINE V MaskedSum(D16 d, const std::uint16_t* sums, std::size_t k, int lo, 
   return hn::IfThenElse(hn::RebindMask(d, inside), s, hn::Set(d, kInf));
 }
 
-HWY_INLINE Winner SelectWinner(const std::uint16_t* s, int w, int begin, int end) {
-  const D16 d;
-  using V = hn::Vec<D16>;
+template <class D>
+HWY_INLINE Winner SelectWinnerOf(D d, const std::uint16_t* s, int w, int begin, int end) {
   const std::size_t N = hn::Lanes(d);
   auto m = hn::Set(d, kInf);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum<V>(d, s, k, begin, end));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) m = hn::Min(m, MaskedSum(d, s, k, begin, end));
   Winner r{MinLane(d, m), -1, kInf};
   if (r.best == kInf) return r;  // nothing inside [begin, end) is finite
   const auto vbest = hn::Set(d, r.best);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w) && r.index < 0; k += N) {
-    const intptr_t i = hn::FindFirstTrue(d, hn::Eq(MaskedSum<V>(d, s, k, begin, end), vbest));
+    const intptr_t i = hn::FindFirstTrue(d, hn::Eq(MaskedSum(d, s, k, begin, end), vbest));
     if (i >= 0) r.index = static_cast<int>(k) + static_cast<int>(i);
   }
   // Second best: the same sums with best-1..best+1 masked out as well.
   auto m2 = hn::Set(d, kInf);
-  const DI16 di;
+  const hn::RebindToSigned<D> di;
   const auto near_lo = hn::Set(di, static_cast<std::int16_t>(r.index - 2));  // exclusive bounds
   const auto near_hi = hn::Set(di, static_cast<std::int16_t>(r.index + 2));
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
     const auto idx = LaneIndex(di, k);
     const auto near = hn::And(hn::Gt(idx, near_lo), hn::Lt(idx, near_hi));
-    m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum<V>(d, s, k, begin, end)));
+    m2 = hn::Min(m2, hn::IfThenElse(hn::RebindMask(d, near), hn::Set(d, kInf), MaskedSum(d, s, k, begin, end)));
   }
   r.second = MinLane(d, m2);
+  return r;
+}
+
+HWY_INLINE Winner SelectWinner(const std::uint16_t* s, int w, int begin, int end) {
+  Winner r{};
+  WithWindowTag(w, [&](auto d) { r = SelectWinnerOf(d, s, w, begin, end); });
   return r;
 }
 
 // Right-view winners from the left-view sums: lane k of this pixel is right
 // pixel x - lo - k, stored reversed at j0 + k (see kernels.hpp). Keeps the
 // smaller sum (strictly) and its disparity lo + k.
-HWY_INLINE void RightMin(const std::uint16_t* sums, int w, int begin, int end, int lo, std::uint16_t* best,
-                         std::uint16_t* disp) {
-  const D16 d;
-  using V = hn::Vec<D16>;
+template <class D>
+HWY_INLINE void RightMinOf(D d, const std::uint16_t* sums, int w, int begin, int end, int lo, std::uint16_t* best,
+                           std::uint16_t* disp) {
   const std::size_t N = hn::Lanes(d);
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
-    const auto s = MaskedSum<V>(d, sums, k, begin, end);
+    const auto s = MaskedSum(d, sums, k, begin, end);
     const auto old = hn::LoadU(d, best + k);
     const auto m = hn::Min(s, old);
     const auto better = hn::Not(hn::Eq(m, old));  // s < old, without unsigned Lt (absent in 1.0.3)
     hn::StoreU(m, d, best + k);
-    const DI16 di;
+    const hn::RebindToSigned<D> di;
     const auto dk = hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo) + k));
     hn::StoreU(hn::IfThenElse(better, dk, hn::LoadU(d, disp + k)), d, disp + k);
   }
+}
+
+HWY_INLINE void RightMin(const std::uint16_t* sums, int w, int begin, int end, int lo, std::uint16_t* best,
+                         std::uint16_t* disp) {
+  WithWindowTag(w, [&](auto d) { RightMinOf(d, sums, w, begin, end, lo, best, disp); });
 }
 
 // Per winning lane i: all ones on lanes i-1..i+1, the lanes the uniqueness
@@ -218,14 +260,18 @@ struct NearMasks {
 alignas(64) static constexpr NearMasks kNearMaskTable{};
 static constexpr const std::uint16_t (&kNearMask)[kChunk][kChunk] = kNearMaskTable.m;
 
-// RightMin, then SelectWinner, of a whole 16-lane window (every lane a
-// candidate) from one load of the sums: the common case of the slot sweep.
-// Same results as the two kernels with w = 16, begin = 0, end = 16.
-HWY_INLINE Winner SelectFull16(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
+// RightMin, then SelectWinner, of a whole window of kWidth = 8 or 16 lanes
+// (every lane a candidate) from one load of the sums: the common case of
+// the slot sweep. Same results as the two kernels with w = kWidth,
+// begin = 0, end = kWidth.
+template <int kWidth>
+HWY_INLINE Winner SelectFull(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  static_assert(kWidth == kChunk || kWidth == kUnit);
 #if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
-  if constexpr (hn::MaxLanes(D16()) >= static_cast<std::size_t>(kChunk)) {
-    const D16 d;
-    const DI16 di;
+  using DW = hn::CappedTag<std::uint16_t, kWidth>;
+  if constexpr (hn::MaxLanes(DW()) >= static_cast<std::size_t>(kWidth)) {
+    const DW d;
+    const hn::RebindToSigned<DW> di;
     const auto s = hn::LoadU(d, sums);
     const auto old = hn::LoadU(d, best);
     const auto m = hn::Min(s, old);
@@ -237,12 +283,19 @@ HWY_INLINE Winner SelectFull16(const std::uint16_t* sums, int lo, std::uint16_t*
     if (r.best == kInf) return r;
     r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
     // kInf is all ones: OR-ing the winner's neighbourhood mask excludes it
-    r.second = MinLane(d, hn::Or(s, hn::Load(d, kNearMask[r.index])));
+    r.second = MinLane(d, hn::Or(s, hn::Load(d, kNearMask[r.index & (kChunk - 1)])));  // (index < kWidth)
     return r;
   }
 #endif
-  RightMin(sums, kChunk, 0, kChunk, lo, best, disp);
-  return SelectWinner(sums, kChunk, 0, kChunk);
+  RightMin(sums, kWidth, 0, kWidth, lo, best, disp);
+  return SelectWinner(sums, kWidth, 0, kWidth);
+}
+
+HWY_INLINE Winner SelectFull16(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  return SelectFull<kChunk>(sums, lo, best, disp);
+}
+HWY_INLINE Winner SelectFull8(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  return SelectFull<kUnit>(sums, lo, best, disp);
 }
 
 }  // namespace sw::core::kern::HWY_NAMESPACE

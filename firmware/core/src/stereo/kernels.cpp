@@ -28,6 +28,13 @@ void CostFull16N(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::ui
   else
     CostFull16<1>(rrev0, rrev1, left0, left1, cost);
 }
+void CostFull8N(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                int words, std::uint16_t* cost) {
+  if (words == 2)
+    CostFull16<2, kUnit>(rrev0, rrev1, left0, left1, cost);
+  else
+    CostFull16<1, kUnit>(rrev0, rrev1, left0, left1, cost);
+}
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -39,6 +46,8 @@ HWY_EXPORT(RightMin);
 HWY_EXPORT(PixelPathsN);
 HWY_EXPORT(SelectFull16);
 HWY_EXPORT(CostFull16N);
+HWY_EXPORT(CostFull8N);
+HWY_EXPORT(SelectFull8);
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
@@ -61,6 +70,13 @@ void right_min(const std::uint16_t* s, int w, int begin, int end, int lo, std::u
 }
 Winner select_full16(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp) {
   return HWY_DYNAMIC_DISPATCH(SelectFull16)(s, lo, best, disp);
+}
+Winner select_full8(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp) {
+  return HWY_DYNAMIC_DISPATCH(SelectFull8)(s, lo, best, disp);
+}
+void cost_full8(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                int words, std::uint16_t* cost) {
+  HWY_DYNAMIC_DISPATCH(CostFull8N)(rrev0, rrev1, left0, left1, words, cost);
 }
 }  // namespace sw::core::kern
 #endif

@@ -4,7 +4,7 @@
 // bit on random inputs, on every runnable target.
 //
 // Conventions shared by all kernels:
-// - a disparity window has width w = 16 * k lanes (k >= 1), of uint16 values;
+// - a disparity window has width w = 8 * k lanes (k >= 1), of uint16 values;
 // - a path entry ("L" of one pixel on one path) is read through a pointer
 //   to its first value with +inf in the lanes around the values that a
 //   step reads (see sgm.cpp for the row layout that guarantees it).
@@ -14,7 +14,8 @@
 namespace sw::core::kern {
 
 inline constexpr std::uint16_t kInf = 0xFFFF;
-inline constexpr int kChunk = 16;  // window widths are multiples of this
+inline constexpr int kUnit = 8;    // window widths are multiples of this
+inline constexpr int kChunk = 16;  // the kernels' widest vector, in lanes
 
 // +inf lanes in front of each path entry in a row buffer; an entry is read at
 // shifts s with -kEntryPad < s and s + w < w_q + kEntryPad without a copy.
@@ -31,10 +32,13 @@ void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::ui
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
 void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                         std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
-// cost_window of one whole chunk, every lane a candidate (w = kChunk,
-// valid_begin = 0, valid_end = kChunk): the slot sweep's interior pixels.
+// cost_window of one whole window of w = 16 or 8 lanes, every lane a
+// candidate (valid_begin = 0, valid_end = w): the slot sweep's interior
+// pixels.
 void cost_full16(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, std::uint16_t* cost);
+void cost_full8(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
+                int words, std::uint16_t* cost);
 
 // --- one path step (scalar: the definition the fused kernel below meets) --
 // L[d] = C[d] + min(Lq[d], Lq[d-1] + P1, Lq[d+1] + P1, minq + P2) - minq
@@ -82,9 +86,10 @@ void right_min(const std::uint16_t* s, int w, int begin, int end, int lo, std::u
 void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best,
                       std::uint16_t* disp);
 
-// right_min, then select_winner, on a whole window of kChunk lanes
-// (w = kChunk, begin = 0, end = kChunk): the slot sweep's common case in one
-// kernel. Its twin is the two scalar kernels in that order.
+// right_min, then select_winner, on a whole window of w = 16 or 8 lanes
+// (begin = 0, end = w): the slot sweep's common case in one kernel. Its
+// twin is the two scalar kernels in that order.
 Winner select_full16(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp);
+Winner select_full8(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp);
 
 }  // namespace sw::core::kern

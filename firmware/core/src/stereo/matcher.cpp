@@ -22,6 +22,12 @@ Gray8 downsample2(const Gray8& img) {
   return out;
 }
 
+static WindowParams level_windows(const MatcherParams& p, int level) {
+  WindowParams w = p.windows;
+  if (level == 0 && p.finest_units > 0) w.min_units = w.max_units = p.finest_units;
+  return w;
+}
+
 int auto_levels(int width, int height, int min_disp, int max_disp) {
   (void)min_disp;
   int l = 1;
@@ -66,7 +72,7 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     const int hi = (p.max_disp + (1 << l) - 1) >> l;
     t0 = Clock::now();
     const DisparityWindows win = l == levels - 1 ? full_range_windows(W, H, lo, hi, &ex)
-                                                 : windows_from_coarse(coarse, W, H, lo, hi, p.windows, &ex);
+                                                 : windows_from_coarse(coarse, W, H, lo, hi, level_windows(p, l), &ex);
     const std::string tag = "L" + std::to_string(l) + ".";
     r.times.emplace_back(tag + "windows", ms_since(t0));
     r.levels.push_back({W, H, lo, hi, win.total(), static_cast<double>(win.total()) / (static_cast<double>(W) * H)});

@@ -126,4 +126,44 @@ int fill_small_holes(Disparity& disp, int max_area, Gray8* filled) {
   return count;
 }
 
+double flat_fraction(const Gray8& img, int rx, int ry, int x0, int y0, int x1, int y1, const Gray8* skip, Executor& ex) {
+  const int W = img.width(), H = img.height();
+  x0 = std::clamp(x0, 0, W);
+  x1 = std::clamp(x1, x0, W);
+  y0 = std::clamp(y0, 0, H);
+  y1 = std::clamp(y1, y0, H);
+  const int parts = std::max(1, std::min(ex.concurrency(), std::max(1, y1 - y0)));
+  std::vector<long> flat(static_cast<std::size_t>(parts), 0), counted(flat.size(), 0);
+  ex.run(parts, [&](int part) {
+    const int ya = y0 + static_cast<int>(static_cast<long long>(y1 - y0) * part / parts);
+    const int yb = y0 + static_cast<int>(static_cast<long long>(y1 - y0) * (part + 1) / parts);
+    long f = 0, c = 0;
+    for (int y = ya; y < yb; ++y) {
+      const std::uint8_t* r = img.row(y);
+      const std::uint8_t* sk = skip ? skip->row(y) : nullptr;
+      for (int x = x0; x < x1; ++x) {
+        if (sk && sk[x]) continue;
+        ++c;
+        const std::uint8_t g = r[x];
+        // most pixels differ from a row neighbour: out at once
+        if (r[std::max(0, x - 1)] != g || r[std::min(W - 1, x + 1)] != g) continue;
+        bool one_level = true;
+        for (int dy = -ry; dy <= ry && one_level; ++dy) {
+          const std::uint8_t* q = img.row(std::clamp(y + dy, 0, H - 1));
+          for (int dx = -rx; dx <= rx && one_level; ++dx) one_level = q[std::clamp(x + dx, 0, W - 1)] == g;
+        }
+        f += one_level ? 1 : 0;
+      }
+    }
+    flat[static_cast<std::size_t>(part)] = f;
+    counted[static_cast<std::size_t>(part)] = c;
+  });
+  long f = 0, c = 0;
+  for (int k = 0; k < parts; ++k) {
+    f += flat[static_cast<std::size_t>(k)];
+    c += counted[static_cast<std::size_t>(k)];
+  }
+  return c > 0 ? static_cast<double>(f) / static_cast<double>(c) : 0.0;
+}
+
 }  // namespace sw::core

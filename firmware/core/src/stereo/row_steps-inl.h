@@ -46,13 +46,13 @@ HWY_INLINE void ReverseRows(const SweepContext& c, int y, std::vector<std::uint3
 // receive the right census codes of the row reversed, rrev[j] =
 // right(W-1-j), so the codes of disparities lo, lo+1, ... of pixel x are
 // consecutive from j = W-1-x+lo; past the image (x - d < 0) the lanes are
-// invalid anyway. kSlots (1 to 3, else 0): every window of the level is
-// that many chunks (the slot sweep's levels), so pixel x's costs are at
-// kSlots kChunk x, no width or offset is read, and a window whose lanes are
-// all candidates (all away from the left border and the range's ends) takes
-// the kernel without a lane mask, chunk by chunk. kWords: census words per
-// pixel, fixed at compile time.
-template <int kSlots, int kWords>
+// invalid anyway. kWidth (a slot width, see slot_width, else 0): every
+// window of the level is that many lanes wide (the slot sweep's levels),
+// so pixel x's costs are at kWidth x, no width or offset is read, and a
+// window whose lanes are all candidates (all away from the left border and
+// the range's ends) takes the kernel without a lane mask. kWords: census
+// words per pixel, fixed at compile time.
+template <int kWidth, int kWords>
 HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                            std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
   const DisparityWindows& win = *c.win;
@@ -64,28 +64,30 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
   // reloaded for every pixel, as the cost stores might alias them.
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
-  const std::uint8_t* chunks_row = win.chunks.data() + i0;
+  const std::uint8_t* units_row = win.units.data() + i0;
   const std::size_t row0 = win.start(i0);
   const std::uint32_t* r0 = rrev0.data();
   const std::uint32_t* r1 = rrev1.data();
   const int min_disp = win.min_disp, max_disp = win.max_disp;
-  constexpr int kW = kern::kChunk;
+  constexpr int kC = kern::kChunk;
   for (int x = 0; x < W; ++x) {
     const int lo = lo_row[x];
     const std::size_t j = static_cast<std::size_t>(W - 1 - x + lo);
     const std::uint32_t left1 = kWords == 2 ? cl1[x] : 0;
-    if constexpr (kSlots > 0) {
-      constexpr int kWidth = kSlots * kW;
+    if constexpr (kWidth > 0) {
       std::uint16_t* out = cost + static_cast<std::size_t>(x) * kWidth;
       if (all_lanes_valid(min_disp, max_disp, x, lo, kWidth)) {
-        for (int k = 0; k < kWidth; k += kW) kn::CostFull16<kWords>(r0 + j + k, r1 + j + k, cl0[x], left1, out + k);
+        if constexpr (kWidth < kC)
+          kn::CostFull16<kWords, kWidth>(r0 + j, r1 + j, cl0[x], left1, out);
+        else
+          for (int k = 0; k < kWidth; k += kC) kn::CostFull16<kWords>(r0 + j + k, r1 + j + k, cl0[x], left1, out + k);
         continue;
       }
       int b, e;
       valid_lanes(min_disp, max_disp, x, lo, kWidth, b, e);
       kn::CostWindow(r0 + j, r1 + j, cl0[x], left1, kWords, kWidth, b, e, out);
     } else {
-      const int w = kW * chunks_row[x];
+      const int w = kern::kUnit * units_row[x];
       int b, e;
       valid_lanes(min_disp, max_disp, x, lo, w, b, e);
       // (uniform widths other than the slots' have no offsets either: start())
@@ -98,10 +100,11 @@ HWY_INLINE void RowCostsOf(const SweepContext& c, int y, std::vector<std::uint32
 template <int kWords>
 HWY_INLINE void RowCostsWords(const SweepContext& c, int y, std::vector<std::uint32_t>& rrev0,
                               std::vector<std::uint32_t>& rrev1, std::uint16_t* cost) {
-  switch (slot_chunks(*c.win)) {
-    case 1: return RowCostsOf<1, kWords>(c, y, rrev0, rrev1, cost);
-    case 2: return RowCostsOf<2, kWords>(c, y, rrev0, rrev1, cost);
-    case 3: return RowCostsOf<3, kWords>(c, y, rrev0, rrev1, cost);
+  switch (slot_width(*c.win)) {
+    case 8: return RowCostsOf<8, kWords>(c, y, rrev0, rrev1, cost);
+    case 16: return RowCostsOf<16, kWords>(c, y, rrev0, rrev1, cost);
+    case 32: return RowCostsOf<32, kWords>(c, y, rrev0, rrev1, cost);
+    case 48: return RowCostsOf<48, kWords>(c, y, rrev0, rrev1, cost);
     default: return RowCostsOf<0, kWords>(c, y, rrev0, rrev1, cost);
   }
 }
@@ -126,11 +129,11 @@ struct SelectScratch {
 };
 
 // Winners of row y from its complete sums in the volume, the right-view
-// winners from the same sums, and the left-right check. kSlots (1 to 3,
-// else 0): every window of the level is that many chunks (the slot sweep's
-// levels), so pixel x's sums are at kSlots kChunk x and no width or offset
-// is read per pixel.
-template <int kSlots>
+// winners from the same sums, and the left-right check. kWidth (a slot
+// width, else 0): every window of the level is that many lanes wide (the
+// slot sweep's levels), so pixel x's sums are at kWidth x and no width or
+// offset is read per pixel.
+template <int kWidth>
 HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch) {
   const DisparityWindows& win = *c.win;
   const int W = win.width;
@@ -140,7 +143,7 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
   // might alias the fields of win and c.p, which were reloaded per pixel.
   const std::size_t i0 = win.index(0, y);
   const std::int16_t* lo_row = win.lo.data() + i0;
-  const std::uint8_t* chunks_row = win.chunks.data() + i0;
+  const std::uint8_t* units_row = win.units.data() + i0;
   const std::size_t row0 = win.start(i0);
   const SubpixelFit fit = c.p->fit;
   const int min_disp = win.min_disp, max_disp = win.max_disp;
@@ -154,17 +157,17 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
   const std::uint16_t* a = c.volume + row0;
   std::uint16_t* best_row = best_r.data();
   std::uint16_t* disp_row = disp_r.data();
-  constexpr int kW = kern::kChunk;
+  constexpr int kC = kern::kChunk, kU = kern::kUnit;
   for (int x = 0; x < W; ++x) {
     const int lo = lo_row[x];
     int w, bg, en;
     const std::uint16_t* sa;
     bool full;
-    if constexpr (kSlots > 0) {
-      w = kSlots * kW;
+    if constexpr (kWidth > 0) {
+      w = kWidth;
       sa = a + static_cast<std::size_t>(x) * static_cast<std::size_t>(w);
       const bool all = all_lanes_valid(min_disp, max_disp, x, lo, w);
-      full = kSlots == 1 && all;  // SelectFull16's case
+      full = (kWidth == kC || kWidth == kU) && all;  // SelectFull's case
       if (all) {
         bg = 0;
         en = w;
@@ -172,10 +175,10 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
         valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
       }
     } else {
-      w = kW * chunks_row[x];
+      w = kU * units_row[x];
       sa = a + (win.start(i0 + static_cast<std::size_t>(x)) - row0);
       valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
-      full = w == kW && bg == 0 && en == kW;
+      full = (w == kC || w == kU) && bg == 0 && en == w;
     }
     int d = -1;  // invalid unless a unique winner is found
     float v = inf;
@@ -185,7 +188,13 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
       kern::Winner wn;
       if (full) {
         // the common case: one load of the sums for both views
-        wn = kn::SelectFull16(sa, lo, best_row + j0, disp_row + j0);
+        if constexpr (kWidth == kU)
+          wn = kn::SelectFull8(sa, lo, best_row + j0, disp_row + j0);
+        else if constexpr (kWidth == kC)
+          wn = kn::SelectFull16(sa, lo, best_row + j0, disp_row + j0);
+        else
+          wn = w == kU ? kn::SelectFull8(sa, lo, best_row + j0, disp_row + j0)
+                       : kn::SelectFull16(sa, lo, best_row + j0, disp_row + j0);
       } else {
         kn::RightMin(sa, w, bg, en, lo, best_row + j0, disp_row + j0);
         wn = kn::SelectWinner(sa, w, bg, en);
@@ -210,10 +219,11 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
 }
 
 HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) {
-  switch (slot_chunks(*c.win)) {
-    case 1: return SelectRowOf<1>(c, y, scratch);
-    case 2: return SelectRowOf<2>(c, y, scratch);
-    case 3: return SelectRowOf<3>(c, y, scratch);
+  switch (slot_width(*c.win)) {
+    case 8: return SelectRowOf<8>(c, y, scratch);
+    case 16: return SelectRowOf<16>(c, y, scratch);
+    case 32: return SelectRowOf<32>(c, y, scratch);
+    case 48: return SelectRowOf<48>(c, y, scratch);
     default: return SelectRowOf<0>(c, y, scratch);
   }
 }

@@ -60,8 +60,8 @@ void Sweep(const SweepContext& c, int dir) {
     const std::uint8_t* img_prev = has_prev_row ? c.left->row(y - dir) : img;
     const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
     const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
-    const std::uint8_t* ch_row = win.chunks.data() + win.index(0, y);
-    const std::uint8_t* ch_prev = has_prev_row ? win.chunks.data() + win.index(0, y - dir) : ch_row;
+    const std::uint8_t* ch_row = win.units.data() + win.index(0, y);
+    const std::uint8_t* ch_prev = has_prev_row ? win.units.data() + win.index(0, y - dir) : ch_row;
     const std::size_t i0 = win.index(0, y);
     PathRow* out_rows[4];
     PathRow* pred_rows[4];
@@ -72,7 +72,7 @@ void Sweep(const SweepContext& c, int dir) {
     }
     const std::uint16_t* start_entry = inf_entry.data() + kern::kChunk;  // path start: L = C
     for (int x = x0; x != x1; x += dir) {
-      const int lo = lo_row[x], w = kern::kChunk * ch_row[x];
+      const int lo = lo_row[x], w = kern::kUnit * ch_row[x];
       const std::uint16_t* prev[4];
       std::uint16_t minq[4], p2[4], mins[4];
       std::uint16_t* out[4];
@@ -87,7 +87,7 @@ void Sweep(const SweepContext& c, int dir) {
           p2[k] = 0;
           continue;
         }
-        const int wq = kern::kChunk * (row_path ? ch_prev[px] : ch_row[px]);
+        const int wq = kern::kUnit * (row_path ? ch_prev[px] : ch_row[px]);
         const int shift = lo - (row_path ? lo_prev[px] : lo_row[px]);
         const std::uint16_t* lq = pred_rows[k]->entry(px);
         prev[k] = lq + shift;
@@ -193,7 +193,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.out = &disp;
   detail::SelectQueue queue(win.height);
   c.queue = &queue;
-  const bool slots = p.slot_sweep && detail::slot_chunks(win) > 0;
+  const bool slots = p.slot_sweep && detail::slot_width(win) > 0;
   ex.run(std::max(2, ex.concurrency()), [&](int k) {
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);

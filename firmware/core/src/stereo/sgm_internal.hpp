@@ -145,17 +145,18 @@ inline bool all_lanes_valid(int min_disp, int max_disp, int x, int lo, int w) {
   return lo >= min_disp && lo + (w - 1) <= std::min(max_disp, x);
 }
 
-// The slot layout of a level: its windows' common width in chunks if that
-// is 1 to 3 (the slot sweep's levels), else 0. Three is the coarsest
-// level's usual width: a range of 0..255 scaled by 1/8 is 0..32, 33
-// disparities.
-inline constexpr int kMaxSlotChunks = 3;
-inline int slot_chunks(const DisparityWindows& win) {
-  const int u = win.uniform_width;
-  return u > 0 && u <= kMaxSlotChunks * kern::kChunk ? u / kern::kChunk : 0;
+// The slot layout of a level: its windows' common width in lanes if that
+// is one of the slot sweep's (8, 16, 32 or 48), else 0. 8 is every finer
+// level's with the default WindowParams; 48 the coarsest level's usual
+// width: a range of 0..255 scaled by 1/8 is 0..32, 33 disparities.
+inline constexpr int kSlotWidths[] = {8, 16, 32, 48};
+inline int slot_width(const DisparityWindows& win) {
+  for (const int w : kSlotWidths)
+    if (win.uniform_width == w) return w;
+  return 0;
 }
 
-// The sweep for levels whose windows are all one to three chunks wide
+// The sweep for levels whose windows all have one of the slot widths
 // (slot_sweep.cpp); the same sums and winners as the general one, with less
 // per-pixel bookkeeping.
 void slot_sweep(const SweepContext& c, int dir);

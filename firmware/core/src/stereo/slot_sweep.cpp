@@ -1,7 +1,7 @@
-// Semi-global aggregation for a level whose windows are all one chunk (16
-// lanes) wide, or all two or three: every finer level with the default
-// WindowParams, and a coarsest level whose whole range fits 48
-// disparities (0..255 at 1/8 is 0..32: 33). It computes exactly what the
+// Semi-global aggregation for a level whose windows are all 8, 16, 32 or
+// 48 lanes wide: every finer level with the default WindowParams (8), and a
+// coarsest level whose whole range fits 48 disparities (0..255 at 1/8 is
+// 0..32: 33). It computes exactly what the
 // general sweep of sgm.cpp computes (tests/unit/test_matcher.cpp holds the
 // two together bit for bit); only the bookkeeping differs. Every path
 // entry has a fixed slot in its row buffer with +inf on both sides, written
@@ -10,6 +10,7 @@
 // minima.
 #include <algorithm>
 #include <atomic>
+#include <iterator>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -117,11 +118,13 @@ void SweepRows(const SweepContext& c, int dir) {
     // the paths are computed, a line per two pixels: for the first, ahead of
     // its stores and for writing. (Measured: the second sweep's add and
     // selection took ~5 TSC cycles a pixel less, the first's paths ~2.5.)
-    // Wider windows fill a line each: every pixel.
+    // Wider windows fill a line each: every pixel; 8-lane ones a line per
+    // four pixels.
     std::uint16_t* const vrow = c.volume + row0;
     constexpr int kAhead = 32;  // pixels
+    constexpr int kPixelsPerLine = kWidth >= 32 ? 1 : 32 / kWidth;  // 64-byte lines
     for (int x = x0; x != x1; x += dir) {
-      if (kWidth > kChunk || (x & 1) == 0) {
+      if ((x & (kPixelsPerLine - 1)) == 0) {
         if (!first)
           __builtin_prefetch(vrow + static_cast<std::size_t>(x) * kWidth, 0);
         else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
@@ -190,11 +193,12 @@ void SweepRows(const SweepContext& c, int dir) {
 
 template <int kPaths>
 void SweepPaths(const SweepContext& c, int dir) {
-  static_assert(kMaxSlotChunks == 3, "one SweepRows per slot width below");
-  switch (slot_chunks(*c.win)) {
-    case 1: return SweepRows<kPaths, kChunk>(c, dir);
-    case 2: return SweepRows<kPaths, 2 * kChunk>(c, dir);
-    default: return SweepRows<kPaths, 3 * kChunk>(c, dir);
+  static_assert(std::size(kSlotWidths) == 4, "one SweepRows per slot width below");
+  switch (slot_width(*c.win)) {
+    case 8: return SweepRows<kPaths, 8>(c, dir);
+    case 16: return SweepRows<kPaths, 16>(c, dir);
+    case 32: return SweepRows<kPaths, 32>(c, dir);
+    default: return SweepRows<kPaths, 48>(c, dir);
   }
 }
 

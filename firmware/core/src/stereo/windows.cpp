@@ -9,7 +9,7 @@
 namespace sw::core {
 namespace {
 
-constexpr int kChunk = kern::kChunk;
+constexpr int kUnit = kern::kUnit;
 
 // The widest window, and where windows differ in width the prefix sums of
 // the widths, by rows: each row's total, then the rows' starts, then each
@@ -45,10 +45,10 @@ void finish_offsets(DisparityWindows& w, Executor& ex) {
     for (int y = y0; y < y1; ++y) {
       std::uint32_t acc = row_start[static_cast<std::size_t>(y)];
       std::uint32_t* off = w.offset.data() + w.index(0, y);
-      const std::uint8_t* chunks = w.chunks.data() + w.index(0, y);
+      const std::uint8_t* units = w.units.data() + w.index(0, y);
       for (int x = 0; x < W; ++x) {
         off[x] = acc;
-        acc += static_cast<std::uint32_t>(kChunk) * chunks[x];
+        acc += static_cast<std::uint32_t>(kUnit) * units[x];
       }
     }
   });
@@ -116,7 +116,7 @@ DisparityWindows sized(int width, int height, int min_disp, int max_disp) {
   w.max_disp = max_disp;
   const std::size_t n = static_cast<std::size_t>(width) * height;
   w.lo.resize(n);
-  w.chunks.resize(n);
+  w.units.resize(n);
   return w;
 }
 
@@ -128,7 +128,9 @@ DisparityWindows full_range_windows(int width, int height, int min_disp, int max
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const std::size_t n = w.lo.size();
   w.lo.assign(n, static_cast<std::int16_t>(min_disp));
-  w.chunks.assign(n, static_cast<std::uint8_t>(windows_rows::chunks_for(max_disp - min_disp + 1)));
+  // whole 16-lane vectors: the coarsest level's 33 disparities (0..255 at
+  // 1/8) take 48 lanes, one of the slot sweep's widths
+  w.units.assign(n, static_cast<std::uint8_t>(2 * ((windows_rows::units_for(max_disp - min_disp + 1) + 1) / 2)));
   finish_offsets(w, ex);
   return w;
 }
@@ -141,7 +143,8 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const int cw = coarse.width(), ch = coarse.height();
   const int full_span = max_disp - min_disp + 1;
-  const int cap = std::max(1, p.max_chunks) * kChunk;
+  const int cap = std::max(1, p.max_units) * kUnit;
+  const int floor_w = std::clamp(p.min_units, 1, std::max(1, p.max_units)) * kUnit;
 
   const float inf = std::numeric_limits<float>::infinity();
   const std::size_t n_c = static_cast<std::size_t>(cw) * ch;
@@ -199,7 +202,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
   // parent, then give it to the (up to) four children.
   UninitVector<std::int16_t> lo_c(static_cast<std::size_t>(cw) * ch);  // every parent's, below
   UninitVector<std::uint8_t> ch_c(lo_c.size());
-  const windows_rows::Rule rule{p.margin, min_disp, max_disp, full_span, cap};
+  const windows_rows::Rule rule{p.margin, min_disp, max_disp, full_span, cap, floor_w};
   parallel_ranges(ex, ch, parts, [&](int ya, int yb) {
     std::vector<float> wmn_row, wmx_row, col_mn, col_mx;  // scanned wider bounds, when not filtered
     if (lo_w.empty()) {
@@ -230,7 +233,7 @@ DisparityWindows windows_from_coarse(const Disparity& coarse, int width, int hei
     const std::int16_t* lo_p = lo_c.data() + crow;
     const std::uint8_t* ch_p = ch_c.data() + crow;
     std::int16_t* lo_f = w.lo.data() + static_cast<std::size_t>(y) * width;
-    std::uint8_t* ch_f = w.chunks.data() + static_cast<std::size_t>(y) * width;
+    std::uint8_t* ch_f = w.units.data() + static_cast<std::size_t>(y) * width;
     // two children per parent, then any odd last column from the last parent
     const int pairs = std::min(cw, width / 2);
     for (int cx = 0; cx < pairs; ++cx) {

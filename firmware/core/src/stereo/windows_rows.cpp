@@ -17,7 +17,7 @@
 
 #if HWY_ONCE
 namespace sw::core::windows_rows {
-using kern::kChunk;
+using kern::kUnit;
 
 void parent_windows_scalar(const float* mn, const float* mx, const float* own, const float* wmn, const float* wmx,
                            int x0, int x1, const Rule& r, std::int16_t* lo_out, std::uint8_t* ch_out) {
@@ -44,9 +44,9 @@ void parent_windows_scalar(const float* mn, const float* mx, const float* own, c
       lo = r.lo_min;
       span = r.full;
     }
-    const int c = chunks_for(span);
+    const int c = std::max(units_for(span), r.narrowest / kUnit);
     // keep the window inside the valid range where it fits
-    lo_out[x] = static_cast<std::int16_t>(std::clamp(lo, r.lo_min, std::max(r.lo_min, r.hi_max + 1 - c * kChunk)));
+    lo_out[x] = static_cast<std::int16_t>(std::clamp(lo, r.lo_min, std::max(r.lo_min, r.hi_max + 1 - c * kUnit)));
     ch_out[x] = static_cast<std::uint8_t>(c);
   }
 }
@@ -57,8 +57,8 @@ void parent_windows_scalar(const float* mn, const float* mx, const float* own, c
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::windows_rows::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
-using kern::kChunk;
-static_assert(kChunk == 16, "the shifts by 4 below divide and multiply by kChunk");
+using kern::kUnit;
+static_assert(kUnit == 8, "the shifts by 3 below divide and multiply by kUnit");
 
 void ParentWindows(const float* mn, const float* mx, const float* own, const float* wmn, const float* wmx, int n,
                    const Rule& r, std::int16_t* lo_out, std::uint8_t* ch_out) {
@@ -71,7 +71,8 @@ void ParentWindows(const float* mn, const float* mx, const float* own, const flo
   const auto margin = hn::Set(di, r.margin), one = hn::Set(di, 1), widest = hn::Set(di, r.widest);
   const auto half_widest = hn::Set(di, r.widest / 2), lo_min = hn::Set(di, r.lo_min), full = hn::Set(di, r.full);
   const auto capped_full = hn::Set(di, std::min(r.widest, r.full)), hi_end = hn::Set(di, r.hi_max + 1);
-  const auto chunk_less_1 = hn::Set(di, kChunk - 1);
+  const auto unit_less_1 = hn::Set(di, kUnit - 1);
+  const auto narrowest_units = hn::Set(di, std::max(1, r.narrowest / kUnit));
   const bool full_fits = r.full <= r.widest;
   // x < +inf for x finite or -inf; the bounds' mins are never -inf
   auto finite = [&](hn::Vec<decltype(df)> v) { return hn::RebindMask(di, hn::Lt(hn::Abs(v), inf)); };
@@ -96,9 +97,9 @@ void ParentWindows(const float* mn, const float* mx, const float* own, const flo
       lo = hn::IfThenElse(whole, lo_min, lo);
       span = hn::IfThenElse(whole, full, span);
     }
-    // (span + 15) / 16 for span >= 1; for span <= 0 both give at most 0
-    const auto c = hn::Max(one, hn::ShiftRight<4>(hn::Add(span, chunk_less_1)));
-    const auto hi_lim = hn::Max(lo_min, hn::Sub(hi_end, hn::ShiftLeft<4>(c)));
+    // (span + 7) / 8 for span >= 1; for span <= 0 both give at most 0
+    const auto c = hn::Max(narrowest_units, hn::ShiftRight<3>(hn::Add(span, unit_less_1)));
+    const auto hi_lim = hn::Max(lo_min, hn::Sub(hi_end, hn::ShiftLeft<3>(c)));
     hn::StoreU(hn::DemoteTo(d16, hn::Min(hn::Max(lo, lo_min), hi_lim)), d16, lo_out + x);
     hn::StoreU(hn::DemoteTo(d8, c), d8, ch_out + x);
   }

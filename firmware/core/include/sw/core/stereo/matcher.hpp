@@ -19,6 +19,12 @@ struct MatcherParams {
   SgmParams sgm;
   int levels = 0;                 // 0: auto (coarsest range <= kAutoCoarseRange)
   WindowParams windows;
+  // The full-resolution level's windows, units of 8 lanes (0: as `windows`).
+  // 8 disparities there and 16 above: the coarser levels need the slack to
+  // recover from their parents' mistakes (a narrow window there lost the
+  // lab-3l scene's volume by 3.6 %), the finest does not, and it is three
+  // quarters of the work (see docs/disparity.md).
+  int finest_units = 1;
   // Speckle removal. On coarse levels it keeps mismatches from steering the
   // finer windows; at full resolution it was measured to cost accuracy
   // (removed speckles are refilled with the background by fill_small_holes,

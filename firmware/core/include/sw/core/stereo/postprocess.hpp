@@ -1,6 +1,7 @@
 #pragma once
 // Filters on a disparity map (+inf = invalid).
 #include "sw/core/image/plane.hpp"
+#include "sw/core/util/executor.hpp"
 
 namespace sw::core {
 
@@ -19,5 +20,13 @@ int remove_speckles(Disparity& disp, int max_size, float max_diff);
 // `filled` (optional, same size) gets 1 where a value was filled.
 // Returns the number of pixels filled.
 int fill_small_holes(Disparity& disp, int max_area, Gray8* filled = nullptr);
+
+// The fraction of the pixels of `img` inside [x0, x1) x [y0, y1), not
+// marked in `skip` (optional, same size: nonzero = leave out), whose
+// (2 rx + 1) x (2 ry + 1) neighbourhood (the census window; clamped at the
+// borders) holds a single grey level. Their census codes carry no
+// information: whatever disparity the matcher gives them was carried in by
+// the aggregation paths from elsewhere. 0 when no pixel is counted.
+double flat_fraction(const Gray8& img, int rx, int ry, int x0, int y0, int x1, int y1, const Gray8* skip, Executor& ex);
 
 }  // namespace sw::core
