@@ -4,6 +4,7 @@
 // that land exactly on the clamps, for every target this CPU can run.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -55,12 +56,27 @@ std::vector<float> disparities(Rng& r, int w) {
   return d;
 }
 
+// A smooth surface's row: x - d moves by about one a pixel, so a vector's
+// taps lie in one or two runs (the loads' case), sometimes three (the
+// gathers'), with whole values, clamps at both ends and a few invalid pixels.
+std::vector<float> smooth_disparities(Rng& r, int w) {
+  std::vector<float> d(static_cast<std::size_t>(w));
+  const float d0 = r.uniform(-5.0f, 45.0f), slope = r.uniform(-0.4f, 0.4f), jitter = r.uniform(0.0f, 0.3f);
+  for (int x = 0; x < w; ++x) {
+    float v = d0 + slope * static_cast<float>(x) + r.uniform(-jitter, jitter);
+    if (r.pick(0, 19) == 0) v = std::round(v);
+    if (r.pick(0, 49) == 0) v = kInf;
+    d[static_cast<std::size_t>(x)] = v;
+  }
+  return d;
+}
+
 TEST(Refine, TermsMatchScalar) {
   Rng r;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     const int w = r.pick(1, 90);
     const auto il = padded_row(r, w), ir = padded_row(r, w);
-    const auto d = disparities(r, w);
+    const auto d = trial % 2 ? smooth_disparities(r, w) : disparities(r, w);
     std::vector<std::uint8_t> use(static_cast<std::size_t>(w));
     for (std::size_t x = 0; x < use.size(); ++x) use[x] = d[x] == kInf ? 0 : static_cast<std::uint8_t>(r.pick(0, 4) != 0);
     const auto n = static_cast<std::size_t>(w);
