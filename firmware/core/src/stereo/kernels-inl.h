@@ -279,22 +279,9 @@ HWY_INLINE Winner SelectFull(const std::uint16_t* sums, int lo, std::uint16_t* b
     hn::StoreU(m, d, best);
     hn::StoreU(hn::IfThenElse(better, hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo))), hn::LoadU(d, disp)), d,
                disp);
-    Winner r{kInf, -1, kInf};
-#if HWY_ARCH_X86 && HWY_TARGET <= HWY_SSE4
-    if constexpr (kWidth == kUnit) {
-      // PHMINPOSUW gives the first minimum's lane with its value: the index
-      // FindFirstTrue would find, without the compare
-      const int mp = _mm_cvtsi128_si32(_mm_minpos_epu16(s.raw));
-      r.best = static_cast<std::uint16_t>(mp);
-      if (r.best == kInf) return r;
-      r.index = (mp >> 16) & (kUnit - 1);
-    } else
-#endif
-    {
-      r.best = MinLane(d, s);
-      if (r.best == kInf) return r;
-      r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
-    }
+    Winner r{MinLane(d, s), -1, kInf};
+    if (r.best == kInf) return r;
+    r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
     // kInf is all ones: OR-ing the winner's neighbourhood mask excludes it
     r.second = MinLane(d, hn::Or(s, hn::Load(d, kNearMask[r.index & (kChunk - 1)])));  // (index < kWidth)
     return r;
