@@ -157,25 +157,26 @@ void Terms(const float* il, const float* ir, int w, const float* d, const std::u
     const auto i = hn::Min(hn::ConvertTo(di, u), imax);
     const auto t = hn::Sub(u, hn::ConvertTo(df, i));
     // The four taps of each lane. A smooth disparity moves i by one per
-    // lane, give or take one step: i - lane takes one value m or two, m and
-    // m + 1, and contiguous loads (blended by lane) read what the gathers
-    // would; gathers cost more (measured in docs/disparity.md). The rows'
-    // replicated pixels cover the loads' reach (i - 2 .. i + 3).
+    // lane, give or take one step: i - lane takes one value mn or two, mn
+    // and mn + 1, and contiguous loads (blended by lane) read what the
+    // gathers would; gathers cost more (measured in docs/disparity.md). The
+    // rows' replicated pixels cover the loads' reach (i - 2 .. i + 3).
     const auto rel = hn::Sub(i, hn::Iota(di, 0));
     const int mn = hn::GetLane(hn::MinOfLanes(di, rel)), mx = hn::GetLane(hn::MaxOfLanes(di, rel));
     const float* base = ir + mn - 1;
     hn::Vec<DF> q0, q1, q2, q3;
-    if (mx == mn) {
+    if (mx <= mn + 1) {
       q0 = hn::LoadU(df, base);
       q1 = hn::LoadU(df, base + 1);
       q2 = hn::LoadU(df, base + 2);
       q3 = hn::LoadU(df, base + 3);
-    } else if (mx == mn + 1) {
-      const auto up = hn::RebindMask(df, hn::Eq(rel, hn::Set(di, mx)));  // lanes at m + 1
-      q0 = hn::IfThenElse(up, hn::LoadU(df, base + 1), hn::LoadU(df, base));
-      q1 = hn::IfThenElse(up, hn::LoadU(df, base + 2), hn::LoadU(df, base + 1));
-      q2 = hn::IfThenElse(up, hn::LoadU(df, base + 3), hn::LoadU(df, base + 2));
-      q3 = hn::IfThenElse(up, hn::LoadU(df, base + 4), hn::LoadU(df, base + 3));
+      if (mx > mn) {  // the lanes at mn + 1 read one further
+        const auto up = hn::RebindMask(df, hn::Eq(rel, hn::Set(di, mx)));
+        q0 = hn::IfThenElse(up, q1, q0);
+        q1 = hn::IfThenElse(up, q2, q1);
+        q2 = hn::IfThenElse(up, q3, q2);
+        q3 = hn::IfThenElse(up, hn::LoadU(df, base + 4), q3);
+      }
     } else {
       q0 = hn::GatherIndex(df, ir - 1, i);
       q1 = hn::GatherIndex(df, ir, i);
