@@ -9,9 +9,13 @@ add_custom_command(OUTPUT ${SW_MODBUS_MAP_HPP}
   COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/gen/modbus_map.py cpp ${SW_MODBUS_MAP_HPP}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modbus/register_map.json ${CMAKE_SOURCE_DIR}/tools/gen/modbus_map.py
   COMMENT "modbus_map.hpp from register_map.json")
+# Its own target: a custom command among sw_app's sources would make every
+# sw_app object wait until sw_core and sw_hal are built and archived (CMake
+# orders a target's custom commands after its dependencies), which left one
+# of the two cores idle for about two minutes of each build.
+add_custom_target(sw_modbus_map DEPENDS ${SW_MODBUS_MAP_HPP})
 
 add_library(sw_app STATIC
-  ${SW_MODBUS_MAP_HPP}
   src/capture.cpp
   src/modbus_server.cpp
   src/run_cmd.cpp
@@ -31,6 +35,7 @@ add_library(sw_app STATIC
   src/version_cmd.cpp
 )
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(sw_app sw_modbus_map)
 target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_service sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
   PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings)
 

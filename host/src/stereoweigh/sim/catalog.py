@@ -88,7 +88,9 @@ def check_scenes() -> dict[str, SceneSpec]:
 
 
 def scene_dir(root: pathlib.Path, name: str, spec: SceneSpec, ss: int) -> pathlib.Path:
-    key = hashlib.sha256(json.dumps({"spec": asdict(spec), "ss": ss, "v": 1}, sort_keys=True, default=str).encode()).hexdigest()[:10]
+    # v: the renderer's version; v2 marches in float32 (images within a few
+    # grey levels of v1's on <0.3 % of the pixels, the same truth)
+    key = hashlib.sha256(json.dumps({"spec": asdict(spec), "ss": ss, "v": 2}, sort_keys=True, default=str).encode()).hexdigest()[:10]
     return pathlib.Path(root) / f"{name}-{key}"
 
 
@@ -99,3 +101,9 @@ def ensure(root: pathlib.Path, name: str, ss: int = 2) -> pathlib.Path:
     if not (d / "truth.json").exists():
         generate(spec, d, ss=ss)
     return d
+
+
+def ensure_all(root: pathlib.Path) -> list[pathlib.Path]:
+    """Every catalogue and check scene under `root`, the largest first (tools/test renders them ahead of pytest)."""
+    names = sorted({**scenes(), **check_scenes()}.items(), key=lambda kv: -kv[1].rig.width * kv[1].rig.height)
+    return [ensure(root, n) for n, _ in names]

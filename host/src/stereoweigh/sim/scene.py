@@ -224,32 +224,42 @@ def make_rig(rig: Rig):
 
 
 def _cast(cam: Camera, surf: Grid, u, v, zmax):
-    d = cam.rays(u, v)
-    C = cam.C
+    """World points where the rays of raw pixels (u, v) first meet the height grid."""
+    # float32 throughout (a hit resolves to ~0.2 um at 2.5 m) and the grid's
+    # coordinates as a + t * b: the march samples every pixel ~90 times
+    d = cam.rays(u, v).astype(np.float32)
+    dx, dy, dz = (np.ascontiguousarray(d[..., i]) for i in range(3))
+    C = cam.C.astype(np.float32)
+    inv = np.float32(1.0 / surf.cell)
+    au, av = (C[0] - np.float32(surf.x0)) * inv, (C[1] - np.float32(surf.y0)) * inv
+    bu, bv = dx * inv, dy * inv
+
+    def gap(t):  # height of the ray above the surface at parameter t
+        z = cv2.remap(surf.z, au + t * bu, av + t * bv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        return (C[2] + t * dz) - z
+
     # ray enters the slab z <= zmax at t0, reaches the floor (z = 0) at t1
-    dz = d[..., 2]
-    t0 = np.maximum((C[2] - zmax) / -dz, 0)
-    t1 = (C[2] - 0.0) / -dz
+    t0 = np.maximum((C[2] - np.float32(zmax)) / -dz, np.float32(0))
+    t1 = C[2] / -dz
+    span = t1 - t0
     n = 64
-    prev_t = t0
-    prev_gap = (C[2] + t0 * dz) - surf.sample(C[0] + t0 * d[..., 0], C[1] + t0 * d[..., 1])
-    hit_lo, hit_hi = np.full(u.shape, np.nan, np.float32), np.full(u.shape, np.nan, np.float32)
+    prev_t, prev_gap = t0, gap(t0)
+    lo, hi = t1.copy(), t1.copy()
+    found = np.zeros(u.shape, bool)
     for k in range(1, n + 1):
-        t = t0 + (t1 - t0) * k / n
-        gap = (C[2] + t * dz) - surf.sample(C[0] + t * d[..., 0], C[1] + t * d[..., 1])
-        new = np.isnan(hit_lo) & (gap <= 0) & (prev_gap > 0)
-        hit_lo[new] = prev_t[new]
-        hit_hi[new] = t[new]
-        prev_t, prev_gap = t, gap
-    lo = np.where(np.isnan(hit_lo), t1, hit_lo)
-    hi = np.where(np.isnan(hit_hi), t1, hit_hi)
+        t = t0 + span * np.float32(k / n)
+        g = gap(t)
+        new = (g <= 0) & (prev_gap > 0) & ~found
+        np.copyto(lo, prev_t, where=new)
+        np.copyto(hi, t, where=new)
+        found |= new
+        prev_t, prev_gap = t, g
     for _ in range(22):
-        mid = 0.5 * (lo + hi)
-        gap = (C[2] + mid * dz) - surf.sample(C[0] + mid * d[..., 0], C[1] + mid * d[..., 1])
-        above = gap > 0
-        lo = np.where(above, mid, lo)
-        hi = np.where(above, hi, mid)
-    t = 0.5 * (lo + hi)
+        mid = np.float32(0.5) * (lo + hi)
+        above = gap(mid) > 0
+        np.copyto(lo, mid, where=above)
+        np.copyto(hi, mid, where=~above)
+    t = np.float32(0.5) * (lo + hi)
     return C + t[..., None] * d
 
 
