@@ -14,6 +14,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(ZLIB REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_library(sw_warnings INTERFACE)
+add_library(sw_cold INTERFACE)  # (its -O1 is set for every file below)
 # Everything instrumented for coverage and checked by ASan (leaks included) and UBSan.
 add_compile_options(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
                     -fno-sanitize-recover=all)

@@ -23,7 +23,7 @@ add_executable(sw_unit_tests
   unit/test_param_store.cpp
   unit/test_protocol_vectors.cpp
 )
-target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings)
+target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings sw_cold)
 target_compile_definitions(sw_unit_tests PRIVATE SW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # PRE_TEST: list the cases when ctest runs (under qemu for aarch64), not at
 # build time, so building never needs the emulator.

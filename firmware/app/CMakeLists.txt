@@ -37,8 +37,8 @@ add_library(sw_app STATIC
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sw_app sw_modbus_map)
 target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_service sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
-  PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings)
+  PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings sw_cold)
 
 add_executable(stereoweighd src/main.cpp)
-target_link_libraries(stereoweighd PRIVATE sw_app sw_warnings)
+target_link_libraries(stereoweighd PRIVATE sw_app sw_warnings sw_cold)
 install(TARGETS stereoweighd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -28,4 +28,4 @@ add_library(sw_service STATIC
   src/sha256.cpp
 )
 target_include_directories(sw_service PUBLIC include ${gen})
-target_link_libraries(sw_service PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto ZLIB::ZLIB sw_warnings)
+target_link_libraries(sw_service PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto ZLIB::ZLIB sw_warnings sw_cold)

@@ -58,7 +58,7 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const float v = d.at(x, y);
-      grey.at<std::uint8_t>(y, x) = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>(255.0 * (v - mp.min_disp) / (mp.max_disp - mp.min_disp)) : 0;
+      grey.at<std::uint8_t>(y, x) = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>(255.0 * (v - static_cast<float>(mp.min_disp)) / (mp.max_disp - mp.min_disp)) : 0;
     }
   cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
   for (int y = 0; y < H; ++y)

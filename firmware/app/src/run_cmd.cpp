@@ -199,8 +199,10 @@ void apply_log_levels(const Config& c) {
 // settings, defaults for the rest. Used once, when the store is empty.
 service::ParamSet factory_set(const Config& c) {
   service::ParamSet p = with_calibration(service::ParamSet::defaults(), core::read_calibration(c.calibration));
-  p = p.with("capture.settle_ms", c.capture.settle_ns / 1e6).with("capture.pulse_us", c.capture.pulse_ns / 1e3);
-  p = p.with("capture.timeout_ms", c.capture.timeout_ns / 1e6).with("capture.skew_limit_us", c.capture.skew_limit_ns / 1e3);
+  const auto ms = [](std::int64_t ns) { return static_cast<double>(ns) / 1e6; };
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  p = p.with("capture.settle_ms", ms(c.capture.settle_ns)).with("capture.pulse_us", us(c.capture.pulse_ns));
+  p = p.with("capture.timeout_ms", ms(c.capture.timeout_ns)).with("capture.skew_limit_us", us(c.capture.skew_limit_ns));
   p = p.with("capture.retries", c.capture.retries).with("capture.led_max_duty", c.capture.led_max_duty);
   p = p.with("schedule.period_s", c.period_s).with("schedule.on_gate_closed", c.on_gate_closed);
   p = p.with("materials.default", c.material);
@@ -691,7 +693,7 @@ std::string Appliance::selftest(bool* ok) {
   nlohmann::json r;
   r["capture"] = o.fault == CaptureFault::kNone ? "ok" : "failed";
   r["fault"] = static_cast<int>(o.fault);
-  r["skew_us"] = o.fault == CaptureFault::kNone ? std::abs(o.pair.left.timestamp_ns - o.pair.right.timestamp_ns) / 1e3 : -1.0;
+  r["skew_us"] = o.fault == CaptureFault::kNone ? static_cast<double>(std::abs(o.pair.left.timestamp_ns - o.pair.right.timestamp_ns)) / 1e3 : -1.0;
   r["skew_limit_us"] = set_.f64("capture.skew_limit_us");
   if (o.fault == CaptureFault::kNone) {
     double sum = 0;
