@@ -74,6 +74,10 @@ class Grid:
     def sample(self, x, y):
         u = ((x - self.x0) / self.cell).astype(np.float32)
         v = ((y - self.y0) / self.cell).astype(np.float32)
+        return self.sample_cells(u, v)
+
+    def sample_cells(self, u, v):
+        """At grid coordinates (cells from x0, y0; float32)."""
         return cv2.remap(self.z, u, v, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
     def coords(self):
@@ -235,8 +239,7 @@ def _cast(cam: Camera, surf: Grid, u, v, zmax):
     bu, bv = dx * inv, dy * inv
 
     def gap(t):  # height of the ray above the surface at parameter t
-        z = cv2.remap(surf.z, au + t * bu, av + t * bv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        return (C[2] + t * dz) - z
+        return (C[2] + t * dz) - surf.sample_cells(au + t * bu, av + t * bv)
 
     # ray enters the slab z <= zmax at t0, reaches the floor (z = 0) at t1
     t0 = np.maximum((C[2] - np.float32(zmax)) / -dz, np.float32(0))
