@@ -3,6 +3,7 @@
 // NEON with -cpu cortex-a76, SVE/SVE2 with -cpu max).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -28,7 +29,8 @@ TEST(Kernels, CostWindowMatchesScalar) {
     for (auto& v : a) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
     for (auto& v : b) v = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
     const auto l0 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu, l1 = static_cast<std::uint32_t>(r.g()) & 0x7FFFFFFFu;
-    const int vb = r.uniform(-3, w / 2), ve = r.uniform(w / 2, w + 3);
+    // every tenth window without a candidate: all +inf (see kernels.hpp)
+    const int vb = r.uniform(-3, w / 2), ve = trial % 10 == 0 ? std::max(vb, 0) : r.uniform(w / 2, w + 3);
     std::vector<std::uint16_t> ref(w + 32, 7), got(w + 32, 7);
     cost_window_scalar(a.data(), b.data(), l0, l1, words, w, vb, ve, ref.data());
     for_each_target([&] {
@@ -204,6 +206,101 @@ TEST(Kernels, PixelPathsMatchesScalarIncludingPathStarts) {
         ASSERT_EQ(mins[j], mins_ref[j]);
       }
     });
+  }
+}
+}  // namespace
+}  // namespace sw::core::kern
+
+namespace sw::core::kern {
+namespace {
+// The 8-bit step against its twin on any bytes: +inf (255) everywhere and
+// nowhere, shifts within and far beyond the groups, saturating penalties.
+TEST(Kernels, NarrowPixelMatchesScalar) {
+  Rng r;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int g = trial % 2 ? 16 : 8;
+    std::vector<std::uint8_t> pred(4 * g), cost(g), out_ref(4 * g), out(4 * g);
+    const int inf_share = r.uniform(0, 4);  // in 4ths of the lanes
+    for (auto& v : pred) v = static_cast<std::uint8_t>(r.uniform(0, 3) < inf_share ? 255 : r.uniform(0, 254));
+    for (auto& v : cost) v = static_cast<std::uint8_t>(r.uniform(0, 7) == 0 ? 255 : r.uniform(0, 62));
+    int shift[4];
+    std::uint8_t p2[4];
+    for (int j = 0; j < 4; ++j) {
+      shift[j] = r.uniform(0, 9) == 0 ? r.uniform(-300, 300) : r.uniform(-(g + 3), g + 3);
+      p2[j] = static_cast<std::uint8_t>(r.uniform(1, 255));
+    }
+    const auto p1 = static_cast<std::uint8_t>(r.uniform(1, 120));
+    std::vector<std::uint16_t> sum_ref(g), sum(g);
+    narrow_pixel_scalar(g, pred.data(), shift, p2, p1, cost.data(), out_ref.data(), sum_ref.data());
+    for_each_target([&] {
+      std::fill(out.begin(), out.end(), 0);
+      narrow_pixel(g, pred.data(), shift, p2, p1, cost.data(), out.data(), sum.data());
+      ASSERT_EQ(out, out_ref) << "g " << g;
+      ASSERT_EQ(sum, sum_ref) << "g " << g;
+    });
+  }
+}
+
+// The 8-bit step is the 16-bit one wherever the bounds of narrow_paths_fit
+// hold: predecessor entries of a window g wide whose candidate lanes are at
+// most the largest cost + P2 and whose other lanes are 1024 and more, or
+// entries of all +inf (a window without candidates), or path starts; costs
+// of candidates up to 62 (census 9x7), kCostOutside or all kInf. Every value
+// of 255 or more must come out as 255, every other one exactly, and so must
+// the sums of lanes whose four values are below 255.
+TEST(Kernels, NarrowPixelIsPixelPathsBelow255) {
+  Rng r;
+  const int pad = 64;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int g = trial % 2 ? 16 : 8;
+    const auto p1 = static_cast<std::uint16_t>(r.uniform(1, 20));
+    const int p2max = (254 - 62) / 2;  // 62 + 2 P2 < 255
+    std::vector<std::vector<std::uint16_t>> wide(4, std::vector<std::uint16_t>(g + 2 * pad, kInf));
+    std::vector<std::uint8_t> pred(4 * g), cost8(g), out8(4 * g);
+    const std::uint16_t* prev[4];
+    std::uint16_t minq[4], p2[4], mins[4];
+    std::uint8_t p2n[4];
+    int shift[4];
+    for (int j = 0; j < 4; ++j) {
+      p2[j] = static_cast<std::uint16_t>(r.uniform(p1 + 1, p2max));
+      p2n[j] = static_cast<std::uint8_t>(p2[j]);
+      shift[j] = r.uniform(0, 9) == 0 ? r.uniform(-100, 100) : r.uniform(-(g + 2), g + 2);
+      const int kind = r.uniform(0, 5);  // 0: path start, 1: no candidate, else some
+      std::uint16_t* e = wide[j].data() + pad;
+      if (kind == 1) {
+        for (int k = 0; k < g; ++k) e[k] = kInf;
+      } else if (kind >= 2) {
+        const int b = r.uniform(0, g - 1), en = r.uniform(b + 1, g);
+        for (int k = 0; k < g; ++k)
+          e[k] = static_cast<std::uint16_t>(k >= b && k < en ? r.uniform(0, 62 + p2[j]) : 1024 + r.uniform(0, p2[j]));
+      }
+      minq[j] = kind == 0 ? 0 : *std::min_element(e, e + g);
+      if (kind == 0) p2[j] = 0;  // a path start: +inf, minq 0, P2 0
+      for (int k = 0; k < g; ++k) pred[j * g + k] = static_cast<std::uint8_t>(std::min<int>(e[k], 255));
+      prev[j] = std::clamp(shift[j], -(pad - 1), pad - 1) == shift[j] ? e + shift[j] : nullptr;
+      if (!prev[j]) {  // a shift beyond the pads reads +inf only
+        shift[j] = shift[j] < 0 ? -(pad - 1) : pad - 1;
+        prev[j] = e + shift[j];
+      }
+    }
+    std::vector<std::uint16_t> cost(g);
+    const int cost_kind = r.uniform(0, 9);
+    for (int k = 0; k < g; ++k) {
+      cost[k] = cost_kind == 0 ? kInf : static_cast<std::uint16_t>(r.uniform(0, 7) == 0 ? kCostOutside : r.uniform(0, 62));
+      cost8[k] = static_cast<std::uint8_t>(std::min<int>(cost[k], 255));
+    }
+    std::vector<std::vector<std::uint16_t>> outw(4, std::vector<std::uint16_t>(g));
+    std::uint16_t* o[4] = {outw[0].data(), outw[1].data(), outw[2].data(), outw[3].data()};
+    std::vector<std::uint16_t> sumw(g), sum8(g);
+    pixel_paths_scalar(4, cost.data(), prev, minq, p2, p1, g, o, mins, sumw.data());
+    narrow_pixel_scalar(g, pred.data(), shift, p2n, static_cast<std::uint8_t>(p1), cost8.data(), out8.data(), sum8.data());
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < g; ++k)
+        ASSERT_EQ(int{out8[j * g + k]}, std::min<int>(outw[j][k], 255)) << "path " << j << " lane " << k << " g " << g;
+    for (int k = 0; k < g; ++k)
+      if (std::all_of(o, o + 4, [&](const std::uint16_t* v) { return v[k] < 255; })) {
+        ASSERT_EQ(sum8[k], sumw[k]) << "lane " << k;
+      }
   }
 }
 }  // namespace

@@ -100,6 +100,52 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
   }
 }
 
+// The 8-bit sweep gives the 16-bit slot sweep's bits wherever it applies:
+// cones and teddy from 0 (windows past the left border have no candidate),
+// cones from 20 (lanes outside the range at both ends), tsukuba (16-lane
+// windows at half resolution), both census windows, 1 and 2 threads. And it
+// applies exactly while the largest cost + 2 P2 stays below 255.
+TEST(Matcher, NarrowSweepGivesTheSlotSweepsBits) {
+  app::ThreadPool pool(2);
+  SerialExecutor serial;
+  DisparityWindows w8, w16, w48;
+  w8.uniform_width = 8;
+  w16.uniform_width = 16;
+  w48.uniform_width = 48;
+  struct Case {
+    const char* scene;
+    int min_disp, max_disp;
+  };
+  for (const Case& k : {Case{"cones", 0, 63}, Case{"teddy", 0, 63}, Case{"cones", 20, 63}, Case{"tsukuba", 0, 15}}) {
+    const Pair c = load(k.scene);
+    for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
+      MatcherParams p = cones_params();
+      p.min_disp = k.min_disp;
+      p.max_disp = k.max_disp;
+      p.sgm.census = cw;
+      ASSERT_TRUE(narrow_paths_apply(p.sgm, w8));
+      ASSERT_TRUE(narrow_paths_apply(p.sgm, w16));
+      ASSERT_FALSE(narrow_paths_apply(p.sgm, w48));
+      const MatchResult narrow = match(c.l, c.r, p, pool);
+      p.sgm.narrow_paths = false;
+      EXPECT_TRUE(same_bits(narrow.disp, match(c.l, c.r, p, serial).disp)) << k.scene << " from " << k.min_disp;
+    }
+  }
+  SgmParams s;
+  s.p2 = 111;  // 32 + 2 * 111 = 254
+  EXPECT_TRUE(narrow_paths_apply(s, w8));
+  s.p2 = 112;
+  EXPECT_FALSE(narrow_paths_apply(s, w8));
+  s.census = CensusWindow::k9x7;  // 64 + 2 * 95 = 254
+  s.p2 = 95;
+  EXPECT_TRUE(narrow_paths_apply(s, w16));
+  s.p2 = 96;
+  EXPECT_FALSE(narrow_paths_apply(s, w16));
+  s.p2 = 86;
+  s.paths = 4;
+  EXPECT_FALSE(narrow_paths_apply(s, w8));
+}
+
 // A workspace kept between calls (as the box keeps one) changes nothing:
 // teddy cropped, then cones (a larger volume: the buffer must grow), then
 // the crop again (a smaller volume in the larger buffer), each the bits of

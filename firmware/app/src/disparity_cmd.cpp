@@ -28,6 +28,7 @@ struct Options {
   bool no_refine = false;
   int uniqueness = -1, lr_tolerance = -1, speckle_size = -1, fill_max_area = -1, p2_gradient = -1;
   bool no_adaptive_p2 = false;
+  bool wide_paths = false;
   std::string fit = "v";
   int repeat = 1;
 };
@@ -71,6 +72,7 @@ int run(const Options& o) {
   if (o.fill_max_area >= 0) p.fill_max_area = o.fill_max_area;
   if (o.p2_gradient > 0) p.sgm.p2_gradient = o.p2_gradient;
   if (o.no_adaptive_p2) p.sgm.adaptive_p2 = false;
+  if (o.wide_paths) p.sgm.narrow_paths = false;
   p.sgm.fit = o.fit == "parabola" ? core::SubpixelFit::kParabola
               : o.fit == "none"   ? core::SubpixelFit::kNone
                                   : core::SubpixelFit::kSymmetricV;
@@ -157,6 +159,7 @@ void add_disparity_command(CLI::App& app, int& exit_code) {
   c->add_option("--fill-max-area", o->fill_max_area, "largest enclosed hole filled, px")->check(CLI::Range(0, 1 << 24));
   c->add_option("--p2-gradient", o->p2_gradient, "intensity step that halves P2")->check(CLI::Range(1, 255));
   c->add_flag("--no-adaptive-p2", o->no_adaptive_p2, "constant P2");
+  c->add_flag("--wide-paths", o->wide_paths, "keep path values in 16 bits everywhere (same result, slower; for comparison)");
   c->add_option("--repeat", o->repeat, "match the pair N times in this process (timing)")->check(CLI::Range(1, 1000));
   c->add_option("--fit", o->fit, "sub-pixel fit on the aggregated costs (before refinement)")
       ->check(CLI::IsMember({"v", "parabola", "none"}));

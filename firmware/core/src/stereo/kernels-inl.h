@@ -69,7 +69,7 @@ HWY_INLINE void CostWindowOf(DW d32, const std::uint32_t* rrev0, const std::uint
   // by a scalar loop: near the left border that is most of a window.
   const auto first_out = hn::Set(di32, valid_begin - 1);  // inside: k > begin - 1 and k < end
   const auto end = hn::Set(di32, valid_end);
-  const auto outside = hn::Set(d32, kCostOutside);
+  const auto outside = hn::Set(d32, valid_begin < valid_end ? kCostOutside : kInf);  // see cost_window_scalar
   auto k_idx = hn::Load(di32, kLaneIndex32);
   const auto step = hn::Set(di32, static_cast<std::int32_t>(N));
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N, k_idx = hn::Add(k_idx, step)) {

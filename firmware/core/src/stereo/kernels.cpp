@@ -2,12 +2,15 @@
 // that hold each target against the scalar twins.
 #include "kernels.hpp"
 
+#include <type_traits>
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "stereo/kernels.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
 #include "stereo/kernels-inl.h"
+#include "stereo/narrow_paths-inl.h"
 
 
 
@@ -35,6 +38,29 @@ void CostFull8N(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uin
   else
     CostFull16<1, kUnit>(rrev0, rrev1, left0, left1, cost);
 }
+void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+                  const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
+#if HWY_TARGET != HWY_SCALAR
+  auto run = [&](auto gc) {
+    constexpr int G = decltype(gc)::value;
+    const DN d;
+    const std::uint32_t s4 = PackShifts(shift);
+    const std::uint32_t p4 = static_cast<std::uint32_t>(p2[0]) | static_cast<std::uint32_t>(p2[1]) << 8 |
+                             static_cast<std::uint32_t>(p2[2]) << 16 | static_cast<std::uint32_t>(p2[3]) << 24;
+    const auto c = RepeatCost<G>(d, cost);
+    const auto vp1 = hn::Set(d, p1);
+    for (std::size_t v = 0; v * hn::Lanes(d) < 4 * static_cast<std::size_t>(G); ++v)
+      hn::StoreU(NarrowStep<G>(d, v, hn::LoadU(d, pred + v * hn::Lanes(d)), s4, p4, vp1, c), d, out + v * hn::Lanes(d));
+    NarrowSum<G>(out, sum);
+  };
+  if (g == 8)
+    run(std::integral_constant<int, 8>());
+  else
+    run(std::integral_constant<int, 16>());
+#else
+  narrow_pixel_scalar(g, pred, shift, p2, p1, cost, out, sum);
+#endif
+}
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -48,6 +74,12 @@ HWY_EXPORT(SelectFull16);
 HWY_EXPORT(CostFull16N);
 HWY_EXPORT(CostFull8N);
 HWY_EXPORT(SelectFull8);
+HWY_EXPORT(NarrowPixelN);
+
+void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+                  const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
+  HWY_DYNAMIC_DISPATCH(NarrowPixelN)(g, pred, shift, p2, p1, cost, out, sum);
+}
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {

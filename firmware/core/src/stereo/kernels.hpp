@@ -26,7 +26,10 @@ inline constexpr int kEntryPad = kChunk;
 // k in [0, w). rrev points at the right census codes of disparities lo..,
 // already reversed so that consecutive k are consecutive addresses.
 // `invalid_from`/`invalid_to`: lanes [0, invalid_to) and [invalid_from, w)
-// lie outside [min_disp, max_disp] and get kCostOutside instead.
+// lie outside [min_disp, max_disp] and get kCostOutside instead; a window
+// with no candidate lane at all gets kInf on every lane, so that its path
+// entries are all +inf with a minimum of +inf, which the next pixel's step
+// turns into a path start (L = C), as the 8-bit paths do.
 inline constexpr std::uint16_t kCostOutside = 1024;
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,
                  int words, int w, int valid_begin, int valid_end, std::uint16_t* cost);
@@ -64,6 +67,24 @@ void pixel_paths(int paths, const std::uint16_t* cost, const std::uint16_t* cons
 void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_t* const* prev,
                         const std::uint16_t* minq, const std::uint16_t* p2, std::uint16_t p1, int w,
                         std::uint16_t* const* out, std::uint16_t* mins, std::uint16_t* sum);
+
+// --- paths in 8 bits (the narrow sweep, narrow_sweep.cpp) ---------------
+// One pixel's step of a sweep's four paths with 8-bit values, each path a
+// group of g = 8 or 16 lanes (a window g wide). pred (4 g bytes): group j
+// holds path j's predecessor entry, 255 standing for +inf; shift[j] =
+// lo - lo_q of that predecessor; p2[j] its P2; cost (g bytes, 255 =
+// outside). With m_j the minimum of group j and q_j(i) = pred_j[i] for
+// 0 <= i < g, else 255 (all saturating):
+//   out_j[k] = cost[k] + (min(q_j(k+s), q_j(k+s-1) + p1, q_j(k+s+1) + p1,
+//              m_j + p2_j) - m_j),   sum[k] = sum over j of out_j[k] (16 bits).
+// Where the largest cost + 2 P2 stays below 255 (narrow_paths_fit), this is
+// pixel_paths of four paths with every value of 255 or more read as 255,
+// and a predecessor entry of all +inf as a path start
+// (Kernels.NarrowPixelIsPixelPathsBelow255 holds the two together).
+void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+                  const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
+void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+                         const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
 
 // --- winner take all ---------------------------------------------------
 // Over the sums s on lanes [begin, end): the smallest sum, the

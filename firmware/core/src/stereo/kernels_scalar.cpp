@@ -13,10 +13,14 @@ std::uint16_t sat_add(std::uint16_t a, std::uint16_t b) {
 
 void cost_window_scalar(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0,
                         std::uint32_t left1, int words, int w, int valid_begin, int valid_end, std::uint16_t* cost) {
+  // A window with no candidate at all costs +inf: its path values are +inf
+  // with a minimum of +inf, which a successor's step turns into a path
+  // start (L = C), as it does in 8 bits.
+  const std::uint16_t outside = valid_begin < valid_end ? kCostOutside : kInf;
   for (int k = 0; k < w; ++k) {
     int c = __builtin_popcount(left0 ^ rrev0[k]);
     if (words == 2) c += __builtin_popcount(left1 ^ rrev1[k]);
-    cost[k] = (k < valid_begin || k >= valid_end) ? kCostOutside : static_cast<std::uint16_t>(c);
+    cost[k] = (k < valid_begin || k >= valid_end) ? outside : static_cast<std::uint16_t>(c);
   }
 }
 
@@ -75,6 +79,24 @@ void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo,
     if (s[k] < best[k]) {
       best[k] = s[k];
       disp[k] = static_cast<std::uint16_t>(lo + k);
+    }
+  }
+}
+
+void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+                         const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
+  auto sat = [](int v) { return static_cast<std::uint8_t>(v > 255 ? 255 : v); };
+  for (int k = 0; k < g; ++k) sum[k] = 0;
+  for (int j = 0; j < 4; ++j) {
+    const std::uint8_t* q = pred + j * g;
+    std::uint8_t m = 255;
+    for (int i = 0; i < g; ++i) m = std::min(m, q[i]);
+    auto at = [&](long i) -> int { return i >= 0 && i < g ? q[i] : 255; };
+    const long s = shift[j];
+    for (int k = 0; k < g; ++k) {
+      const int best = std::min({at(k + s), int{sat(at(k + s - 1) + p1)}, int{sat(at(k + s + 1) + p1)}, int{sat(m + p2[j])}});
+      out[j * g + k] = sat(cost[k] + best - m);
+      sum[k] = static_cast<std::uint16_t>(sum[k] + out[j * g + k]);
     }
   }
 }

@@ -238,7 +238,9 @@ HWY_INLINE void FinishRow(const SweepContext& c, int k, int y, bool first, const
     (*c.stored)[static_cast<std::size_t>(y)].store(1, std::memory_order_release);
   } else {
     while ((*c.stored)[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == 0) std::this_thread::yield();
-    // a + b never exceeds 16 bits (the parameters bound it): a plain add
+    // a + b never exceeds 16 bits (the parameters bound it): a plain add.
+    // (Not for a window without candidates, whose sums are +inf: they may
+    // wrap, and are never read.)
     const hn::ScalableTag<std::uint16_t> d;
     const std::size_t N = hn::Lanes(d);
     std::uint16_t* v = c.volume + c.win->start(c.win->index(0, y));

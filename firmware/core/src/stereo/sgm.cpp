@@ -194,9 +194,12 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   detail::SelectQueue queue(win.height);
   c.queue = &queue;
   const bool slots = p.slot_sweep && detail::slot_width(win) > 0;
+  const bool narrow = narrow_paths_apply(p, win);
   ex.run(std::max(2, ex.concurrency()), [&](int k) {
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);
+    else if (narrow)
+      detail::narrow_sweep(c, k == 0 ? +1 : -1);
     else if (slots)
       detail::slot_sweep(c, k == 0 ? +1 : -1);
     else

@@ -161,4 +161,8 @@ inline int slot_width(const DisparityWindows& win) {
 // per-pixel bookkeeping.
 void slot_sweep(const SweepContext& c, int dir);
 
+// The 8-bit sweep (narrow_sweep.cpp) for the levels narrow_paths_apply
+// admits; it gives the slot sweep's bits.
+void narrow_sweep(const SweepContext& c, int dir);
+
 }  // namespace sw::core::detail

@@ -30,11 +30,17 @@ struct SgmParams {
   // Levels whose windows are all 16 wide take a sweep with fixed entry
   // slots; false forces the general sweep (the tests compare the two).
   bool slot_sweep = true;
+  // Such levels with windows 8 or 16 wide and 8 paths keep their path
+  // values in 8 bits where the largest cost + 2 P2 stays below 255 (the
+  // defaults: 24 + 172): the same bits, ~30 % less time at full
+  // resolution (docs/disparity.md); false keeps
+  // 16 bits (the tests compare the two).
+  bool narrow_paths = true;
 };
 
 // Throws Error(kInvalidArgument) with the reason when a parameter is out of
-// range. In particular P2 is bounded so that 8 path sums cannot saturate
-// 16 bits: that keeps the result independent of the order paths are summed
+// range. In particular P2 is bounded so that 8 path sums of a window with
+// a candidate cannot saturate 16 bits: that keeps the result independent of the order paths are summed
 // in, hence of the thread count.
 void validate(const SgmParams& p);
 
@@ -45,6 +51,11 @@ using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milli
 struct SgmWorkspace {
   LargeBuffer<std::uint16_t> volume;
 };
+
+// Whether sgm_match keeps this level's path values in 8 bits: narrow_paths
+// and slot_sweep set, 8 paths, windows all 8 or 16 wide, the largest cost
+// + 2 P2 below 255 (32 a census word), and a SIMD target.
+[[nodiscard]] bool narrow_paths_apply(const SgmParams& p, const DisparityWindows& windows);
 
 // One pyramid level. Returns the left disparity (+inf where invalid).
 [[nodiscard]] Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& windows,

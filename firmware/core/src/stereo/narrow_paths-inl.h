@@ -1,0 +1,150 @@
+// Per-target body of the 8-bit path step (Highway "-inl.h" idiom): one
+// pixel's four paths of a sweep, each a group of G = 8 or 16 byte lanes, in
+// vectors of 16 or 32 bytes (whole groups per vector, a group never
+// straddles a 128-bit block, so the window shifts are in-block byte
+// shuffles). What it computes is defined by narrow_pixel_scalar
+// (kernels_scalar.cpp); the narrow sweep (narrow_sweep.cpp) inlines it.
+#if defined(SW_STEREO_NARROW_PATHS_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef SW_STEREO_NARROW_PATHS_INL_H_
+#undef SW_STEREO_NARROW_PATHS_INL_H_
+#else
+#define SW_STEREO_NARROW_PATHS_INL_H_
+#endif
+
+#include <cstring>
+
+#include <hwy/highway.h>
+
+#include "stereo/kernels.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace sw::core::kern::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+#if HWY_TARGET != HWY_SCALAR
+// Vectors of 32 bytes where the target has them (x86: AVX2 and up; a
+// 256-bit op costs what a 128-bit one does), else 16 (NEON, SVE, SSE).
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+inline constexpr std::size_t kNarrowBytes = 32;
+#else
+inline constexpr std::size_t kNarrowBytes = 16;
+#endif
+using DN = hn::CappedTag<std::uint8_t, kNarrowBytes>;
+inline constexpr bool kHasNarrow = true;
+#else
+inline constexpr bool kHasNarrow = false;
+#endif
+
+// Per-byte tables of the four groups (4 G bytes), indexed by the byte's
+// position p: its group p / G, its lane p % G, where its group starts in
+// its 128-bit block, and for r = 1, 2, 4, 8 the lane r further on, cyclic
+// within the group (the rotations that reduce a group to its minimum).
+template <int G>
+struct NarrowTables {
+  alignas(64) std::uint8_t group[4 * G];
+  alignas(64) std::uint8_t lane[4 * G];
+  alignas(64) std::uint8_t base[4 * G];
+  alignas(64) std::uint8_t rot[4][4 * G];
+  alignas(64) std::uint8_t last[4 * G];  // 0xFF on the horizontal path's group (3)
+  constexpr NarrowTables() : group{}, lane{}, base{}, rot{}, last{} {
+    for (int p = 0; p < 4 * G; ++p) {
+      group[p] = static_cast<std::uint8_t>(p / G);
+      lane[p] = static_cast<std::uint8_t>(p % G);
+      base[p] = static_cast<std::uint8_t>(p % 16 - p % G);
+      for (int i = 0; i < 4; ++i) rot[i][p] = static_cast<std::uint8_t>(base[p] + (p % G + (1 << i)) % G);
+      last[p] = p / G == 3 ? 0xFF : 0;
+    }
+  }
+};
+template <int G>
+inline constexpr NarrowTables<G> kNarrowTables{};
+
+#if HWY_TARGET != HWY_SCALAR
+// The window shifts (lo - lo_q of each group's predecessor, saturated to
+// int8) and P2 of the four groups, one byte each, spread over their groups'
+// bytes of vector v (bytes v N .. v N + N - 1 of the 4 G).
+template <int G>
+HWY_INLINE hn::Vec<DN> SpreadBytes(DN d, std::size_t v, std::uint32_t four) {
+  const hn::Repartition<std::uint32_t, DN> d32;
+  return hn::TableLookupBytes(hn::BitCast(d, hn::Set(d32, four)), hn::Load(d, kNarrowTables<G>.group + v * hn::Lanes(d)));
+}
+
+// Lane idx of each group of raw (idx as int8; `base`: where each byte's
+// group starts in its block), +inf (255) where idx < 0 or idx >= G. (A
+// function, not a lambda: SVE vectors cannot be captured.)
+template <int G>
+HWY_INLINE hn::Vec<DN> NarrowRead(DN d, hn::Vec<DN> raw, hn::Vec<hn::RebindToSigned<DN>> idx, hn::Vec<DN> base) {
+  const auto g = hn::Set(d, static_cast<std::uint8_t>(G));
+  const auto u = hn::BitCast(d, idx);
+  const auto outside = hn::VecFromMask(d, hn::Eq(hn::Min(u, g), g));
+  return hn::Or(hn::TableLookupBytesOr0(raw, hn::Or(hn::Add(u, base), outside)), outside);
+}
+
+// Vector v of one pixel's step. `raw`: the four groups' predecessor values
+// (as stored: a group's G values, 255 = +inf), `shifts`/`p2s`: four bytes
+// each (see SpreadBytes), `cost`: the pixel's G costs repeated in every
+// group (255 = outside). Returns the groups' new values.
+template <int G>
+HWY_INLINE hn::Vec<DN> NarrowStep(DN d, std::size_t v, hn::Vec<DN> raw, std::uint32_t shifts, std::uint32_t p2s,
+                                  hn::Vec<DN> vp1, hn::Vec<DN> cost) {
+  const hn::RebindToSigned<DN> di;
+  const std::size_t at = v * hn::Lanes(d);
+  const NarrowTables<G>& t = kNarrowTables<G>;
+  // minq of each group, in all its lanes
+  auto m = raw;
+  for (int i = 0; (1 << i) < G; ++i) m = hn::Min(m, hn::TableLookupBytes(m, hn::Load(d, t.rot[i] + at)));
+  // lane k of a group reads its predecessor's lane k + shift (+-1): outside
+  // [0, G) that is +inf, for any shift
+  const auto k_plus_s = hn::SaturatedAdd(hn::BitCast(di, hn::Load(d, t.lane + at)), hn::BitCast(di, SpreadBytes<G>(d, v, shifts)));
+  const auto base = hn::Load(d, t.base + at);
+  const auto one = hn::Set(di, 1);
+  const auto same = NarrowRead<G>(d, raw, k_plus_s, base);
+  const auto lower = hn::SaturatedAdd(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), base), vp1);
+  const auto upper = hn::SaturatedAdd(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), base), vp1);
+  const auto jump = hn::SaturatedAdd(m, SpreadBytes<G>(d, v, p2s));
+  const auto best = hn::Min(hn::Min(same, lower), hn::Min(upper, jump));
+  return hn::SaturatedAdd(cost, hn::Sub(best, m));  // best >= m: no wrap
+}
+
+// The pixel's G costs in every group of a vector.
+template <int G>
+HWY_INLINE hn::Vec<DN> RepeatCost(DN d, const std::uint8_t* cost) {
+  if constexpr (G == 8) {
+    const hn::Repartition<std::uint64_t, DN> d64;
+    std::uint64_t c;
+    std::memcpy(&c, cost, 8);
+    return hn::BitCast(d, hn::Set(d64, c));
+  } else {
+    static_assert(G == 16);
+    return hn::LoadDup128(d, cost);
+  }
+}
+
+// sum[k] = the four groups' lane k added in 16 bits, from the step's
+// values stored at `l` (4 G bytes).
+template <int G>
+HWY_INLINE void NarrowSum(const std::uint8_t* l, std::uint16_t* sum) {
+  const hn::CappedTag<std::uint16_t, G> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(G); k += hn::Lanes(d16)) {
+    auto s = hn::PromoteTo(d16, hn::LoadU(d8, l + k));
+    for (int j = 1; j < 4; ++j) s = hn::Add(s, hn::PromoteTo(d16, hn::LoadU(d8, l + j * G + k)));
+    hn::StoreU(s, d16, sum + k);
+  }
+}
+#endif
+
+// The shifts of four predecessors as bytes, each saturated to int8 (a
+// shift of G + 1 or more reads +inf on every lane already).
+HWY_INLINE std::uint32_t PackShifts(const int* s) {
+  std::uint32_t r = 0;
+  for (int j = 0; j < 4; ++j)
+    r |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(s[j] < -128 ? -128 : (s[j] > 127 ? 127 : s[j]))))
+         << (8 * j);
+  return r;
+}
+
+}  // namespace sw::core::kern::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // SW_STEREO_NARROW_PATHS_INL_H_
