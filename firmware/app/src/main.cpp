@@ -15,6 +15,11 @@ int main(int argc, char** argv) {
   // few seconds; keep freed memory in the heap (mmap threshold at its 32 MB
   // maximum, no trimming) instead of returning it to the kernel and paying
   // the page faults again. Larger buffers live in reused workspaces.
+  // One arena for every thread: a buffer a worker allocates otherwise
+  // comes from that thread's own arena, whose freed memory the next frame's
+  // allocations on other threads cannot reuse (measured at 1.6 MP: the
+  // refinement's two images, made on two threads, 5.1 -> 1.2 ms).
+  mallopt(M_ARENA_MAX, 1);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"stereoweighd — stereo-vision weigher"};
