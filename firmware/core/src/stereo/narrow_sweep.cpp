@@ -97,7 +97,19 @@ void NarrowRows(const SweepContext& c, int dir) {
     std::uint8_t* cur = bufs.get() + static_cast<std::size_t>(parity) * buf_len + kSlot;
     const std::uint8_t* prv = bufs.get() + static_cast<std::size_t>(parity ^ 1) * buf_len + kSlot;
     auto lprev = hn::Set(d, 0xFF);  // the horizontal path starts at x0
+    // The volume row, as in the slot sweep: the second sweep reads it
+    // after the row (FinishRow), the first writes it here; fetch its lines
+    // ahead (G = 8: a 64-byte line holds four pixels' sums, G = 16 two).
+    std::uint16_t* const vrow = c.volume + row0;
+    constexpr int kAhead = 32;  // pixels
+    constexpr int kPixelsPerLine = 32 / G;
     for (int x = x0; x != x1; x += dir) {
+      if ((x & (kPixelsPerLine - 1)) == 0) {
+        if (!first)
+          __builtin_prefetch(vrow + static_cast<std::size_t>(x) * G, 0);
+        else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
+          __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * G, 1);
+      }
       const int lo = lo_row[x];
       // Groups 0..2: predecessors x - 1, x, x + 1 of the previous row;
       // group 3: the previous pixel of this row.
