@@ -277,11 +277,9 @@ TEST(Kernels, NarrowPixelIsPixelPathsBelow255) {
       minq[j] = kind == 0 ? 0 : *std::min_element(e, e + g);
       if (kind == 0) p2[j] = 0;  // a path start: +inf, minq 0, P2 0
       for (int k = 0; k < g; ++k) pred[j * g + k] = static_cast<std::uint8_t>(std::min<int>(e[k], 255));
-      prev[j] = std::clamp(shift[j], -(pad - 1), pad - 1) == shift[j] ? e + shift[j] : nullptr;
-      if (!prev[j]) {  // a shift beyond the pads reads +inf only
-        shift[j] = shift[j] < 0 ? -(pad - 1) : pad - 1;
-        prev[j] = e + shift[j];
-      }
+      // a shift beyond the pads reads +inf only, as the pad's edge does
+      shift[j] = std::clamp(shift[j], -(pad - 1), pad - 1);
+      prev[j] = e + shift[j];
     }
     std::vector<std::uint16_t> cost(g);
     const int cost_kind = r.uniform(0, 9);

@@ -2,6 +2,7 @@
 // that hold each target against the scalar twins.
 #include "kernels.hpp"
 
+#include <algorithm>
 #include <type_traits>
 
 #undef HWY_TARGET_INCLUDE
@@ -44,14 +45,15 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
   auto run = [&](auto gc) {
     constexpr int G = decltype(gc)::value;
     const DN d;
-    const std::uint32_t s4 = PackShifts(shift);
+    alignas(64) std::uint8_t in[4 * G], res[4 * G], c[G];  // as the sweep's buffers: aligned
+    std::copy_n(pred, 4 * G, in);
+    std::copy_n(cost, G, c);
     const std::uint32_t p4 = static_cast<std::uint32_t>(p2[0]) | static_cast<std::uint32_t>(p2[1]) << 8 |
                              static_cast<std::uint32_t>(p2[2]) << 16 | static_cast<std::uint32_t>(p2[3]) << 24;
-    const auto c = RepeatCost<G>(d, cost);
-    const auto vp1 = hn::Set(d, p1);
-    for (std::size_t v = 0; v * hn::Lanes(d) < 4 * static_cast<std::size_t>(G); ++v)
-      hn::StoreU(NarrowStep<G>(d, v, hn::LoadU(d, pred + v * hn::Lanes(d)), s4, p4, vp1, c), d, out + v * hn::Lanes(d));
-    NarrowSum<G>(out, sum);
+    // the horizontal path's predecessor from memory too: the last vector
+    const std::size_t last = 4 * G - hn::Lanes(d);
+    (void)NarrowPixel<G>(d, in, hn::Load(d, in + last), PackShifts(shift), p4, hn::Set(d, p1), c, res, sum);
+    std::copy_n(res, 4 * G, out);
   };
   if (g == 8)
     run(std::integral_constant<int, 8>());

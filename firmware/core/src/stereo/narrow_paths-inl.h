@@ -11,6 +11,7 @@
 #define SW_STEREO_NARROW_PATHS_INL_H_
 #endif
 
+#include <algorithm>
 #include <cstring>
 
 #include <hwy/highway.h>
@@ -132,6 +133,31 @@ HWY_INLINE void NarrowSum(const std::uint8_t* l, std::uint16_t* sum) {
     hn::StoreU(s, d16, sum + k);
   }
 }
+
+// One pixel's step of the four paths, stored to `out` (4 G bytes) and
+// summed into `sum` (G lanes): the groups' predecessors at `pred` (aligned),
+// except that of the horizontal path (group 3), which is the last vector of
+// the previous pixel's step, `prev_last`; returns this pixel's last vector.
+// (A kernel test passes the same vector it loaded, the sweep the previous
+// result kept in a register.)
+template <int G>
+HWY_INLINE hn::Vec<DN> NarrowPixel(DN d, const std::uint8_t* pred, hn::Vec<DN> prev_last, std::uint32_t shifts,
+                                   std::uint32_t p2s, hn::Vec<DN> vp1, const std::uint8_t* cost, std::uint8_t* out,
+                                   std::uint16_t* sum) {
+  const std::size_t N = hn::Lanes(d);
+  const std::size_t V = 4 * G / N;  // vectors a pixel: 1, 2 or 4
+  const auto last = hn::MaskFromVec(hn::Load(d, kNarrowTables<G>.last + (V - 1) * N));
+  const auto c = RepeatCost<G>(d, cost);
+  for (std::size_t v = 0; v < V; ++v) {
+    auto raw = hn::Load(d, pred + v * N);
+    if (v == V - 1) raw = hn::IfThenElse(last, prev_last, raw);
+    const auto l = NarrowStep<G>(d, v, raw, shifts, p2s, vp1, c);
+    if (v == V - 1) prev_last = l;
+    hn::Store(l, d, out + v * N);
+  }
+  NarrowSum<G>(out, sum);
+  return prev_last;
+}
 #endif
 
 // The shifts of four predecessors as bytes, each saturated to int8 (a
@@ -139,8 +165,7 @@ HWY_INLINE void NarrowSum(const std::uint8_t* l, std::uint16_t* sum) {
 HWY_INLINE std::uint32_t PackShifts(const int* s) {
   std::uint32_t r = 0;
   for (int j = 0; j < 4; ++j)
-    r |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(s[j] < -128 ? -128 : (s[j] > 127 ? 127 : s[j]))))
-         << (8 * j);
+    r |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(std::clamp(s[j], -128, 127)))) << (8 * j);
   return r;
 }
 

@@ -60,8 +60,6 @@ void NarrowRows(const SweepContext& c, int dir) {
   const DisparityWindows& win = *c.win;
   const int W = win.width, H = win.height;
   const kn::DN d;
-  const std::size_t N = hn::Lanes(d);
-  const std::size_t V = 4 * G / N;  // vectors per pixel: 1, 2 or 4
   constexpr std::size_t kSlot = 4 * G;  // bytes: groups 0..2 used, 3 keeps slots aligned
   const std::size_t row_len = static_cast<std::size_t>(W) * G;
   const std::size_t rlen = static_cast<std::size_t>(W) + win.max_disp + G + 2 * kChunk;
@@ -78,7 +76,6 @@ void NarrowRows(const SweepContext& c, int dir) {
   SelectScratch scratch(W, G);
   const std::uint16_t* p2_table = c.p2_by_step();
   const auto vp1 = hn::Set(d, static_cast<std::uint8_t>(c.p->p1));
-  const auto last = hn::MaskFromVec(hn::Load(d, kn::kNarrowTables<G>.last + (V - 1) * N));
 
   c.queue->sweep_started();
   const int y0 = dir > 0 ? 0 : H - 1, y1 = dir > 0 ? H : -1;
@@ -97,19 +94,9 @@ void NarrowRows(const SweepContext& c, int dir) {
     std::uint8_t* cur = bufs.get() + static_cast<std::size_t>(parity) * buf_len + kSlot;
     const std::uint8_t* prv = bufs.get() + static_cast<std::size_t>(parity ^ 1) * buf_len + kSlot;
     auto lprev = hn::Set(d, 0xFF);  // the horizontal path starts at x0
-    // The volume row, as in the slot sweep: the second sweep reads it
-    // after the row (FinishRow), the first writes it here; fetch its lines
-    // ahead (G = 8: a 64-byte line holds four pixels' sums, G = 16 two).
     std::uint16_t* const vrow = c.volume + row0;
-    constexpr int kAhead = 32;  // pixels
-    constexpr int kPixelsPerLine = 32 / G;
     for (int x = x0; x != x1; x += dir) {
-      if ((x & (kPixelsPerLine - 1)) == 0) {
-        if (!first)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(x) * G, 0);
-        else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * G, 1);
-      }
+      PrefetchVolume<G>(vrow, x, dir, W, first);
       const int lo = lo_row[x];
       // Groups 0..2: predecessors x - 1, x, x + 1 of the previous row;
       // group 3: the previous pixel of this row.
@@ -134,17 +121,8 @@ void NarrowRows(const SweepContext& c, int dir) {
           p2s |= static_cast<std::uint32_t>(p2_table[g]) << (8 * j);
         }
       }
-      const std::uint32_t s4 = kn::PackShifts(shift);
-      const auto cv = kn::RepeatCost<G>(d, cost8.get() + static_cast<std::size_t>(x) * G);
-      const std::uint8_t* slot = prv + kSlot * static_cast<std::size_t>(x);
-      for (std::size_t v = 0; v < V; ++v) {
-        auto raw = hn::Load(d, slot + v * N);
-        if (v == V - 1) raw = hn::IfThenElse(last, lprev, raw);
-        const auto l = kn::NarrowStep<G>(d, v, raw, s4, p2s, vp1, cv);
-        if (v == V - 1) lprev = l;
-        hn::Store(l, d, step + v * N);
-      }
-      kn::NarrowSum<G>(step, sum_row + static_cast<std::size_t>(x) * G);
+      lprev = kn::NarrowPixel<G>(d, prv + kSlot * static_cast<std::size_t>(x), lprev, kn::PackShifts(shift), p2s, vp1,
+                                 cost8.get() + static_cast<std::size_t>(x) * G, step, sum_row + static_cast<std::size_t>(x) * G);
       // group j is read by pixel x + 1 - j of the next row
       for (int j = 0; j < 3; ++j)
         std::memcpy(cur + kSlot * static_cast<std::size_t>(x + 1 - j) + static_cast<std::size_t>(j) * G, step + j * G, G);

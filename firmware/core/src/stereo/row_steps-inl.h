@@ -228,6 +228,23 @@ HWY_INLINE void SelectRow(const SweepContext& c, int y, SelectScratch& scratch) 
   }
 }
 
+// The volume row is far from the cache: the first sweep to reach a row
+// writes it, the second adds its sums into it after the row (FinishRow).
+// Each sweep fetches it while its paths are computed, one 64-byte line at a
+// time: the first ahead of its stores and for writing. (Measured: the
+// second sweep's add and selection took ~5 TSC cycles a pixel less, the
+// first's paths ~2.5.) vrow: the row's sums, kWidth lanes a pixel.
+template <int kWidth>
+HWY_INLINE void PrefetchVolume(const std::uint16_t* vrow, int x, int dir, int W, bool first) {
+  constexpr int kAhead = 32;                                       // pixels
+  constexpr int kPixelsPerLine = kWidth >= 32 ? 1 : 32 / kWidth;  // a line holds 32 sums
+  if ((x & (kPixelsPerLine - 1)) != 0) return;
+  if (!first)
+    __builtin_prefetch(vrow + static_cast<std::size_t>(x) * kWidth, 0);
+  else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
+    __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * kWidth, 1);
+}
+
 // Sweep k has row y's sums (see SweepContext). The first sweep to get here
 // has them in the volume already; the second adds its own `sums` (n lanes)
 // in and queues the row. Then this thread may select a queued row (see

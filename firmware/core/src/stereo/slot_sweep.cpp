@@ -113,23 +113,9 @@ void SweepRows(const SweepContext& c, int dir) {
       pred_min[k] = pred_rows[k]->min.data();
     }
     const std::uint16_t* p2_table = c.p2_by_step();
-    // The volume row is far from the cache: the first sweep writes it, the
-    // second adds its sums into it after the row (FinishRow). Fetch it while
-    // the paths are computed, a line per two pixels: for the first, ahead of
-    // its stores and for writing. (Measured: the second sweep's add and
-    // selection took ~5 TSC cycles a pixel less, the first's paths ~2.5.)
-    // Wider windows fill a line each: every pixel; 8-lane ones a line per
-    // four pixels.
     std::uint16_t* const vrow = c.volume + row0;
-    constexpr int kAhead = 32;  // pixels
-    constexpr int kPixelsPerLine = kWidth >= 32 ? 1 : 32 / kWidth;  // 64-byte lines
     for (int x = x0; x != x1; x += dir) {
-      if ((x & (kPixelsPerLine - 1)) == 0) {
-        if (!first)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(x) * kWidth, 0);
-        else if (const int xa = x + dir * kAhead; xa >= 0 && xa < W)
-          __builtin_prefetch(vrow + static_cast<std::size_t>(xa) * kWidth, 1);
-      }
+      PrefetchVolume<kWidth>(vrow, x, dir, W, first);
       // Interior pixels (every predecessor inside the image): the paths are
       // set up by compile-time unrolled code; the borders take the loop.
       if (has_prev_row && x > 0 && x < W - 1) {
