@@ -241,6 +241,62 @@ TEST(Kernels, NarrowPixelMatchesScalar) {
   }
 }
 
+// A row's step inputs in vectors against the pixel-by-pixel definition:
+// rows of every length around the vectors' widths, both directions, first
+// rows, window starts that jump past int8, and P2 tables the formula gives
+// (the vector path) or does not (a table changed at one step: the table
+// must win).
+TEST(Kernels, StepInputsMatchScalar) {
+  Rng r;
+  struct P2Params {
+    int p1, p2;
+    bool adaptive;
+    int gradient;
+    bool perturb;
+  };
+  const P2Params sets[] = {{7, 86, true, 16, false},  // the defaults
+                           {7, 86, false, 16, false},
+                           {1, 120, true, 1, false},
+                           {3, 40, true, 1000, false},
+                           {7, 86, true, 16, true}};
+  for (const P2Params& ps : sets) {
+    std::vector<std::uint16_t> table(511);
+    p2_table(ps.p1, ps.p2, ps.adaptive, ps.gradient, table.data());
+    if (ps.perturb) ++table[255 + 40];  // the step +40 off the formula
+    const std::uint16_t* by_step = table.data() + 255;
+    const P2Formula f = p2_formula(ps.p1, ps.p2, ps.adaptive, ps.gradient, by_step);
+    ASSERT_EQ(f.exact, !ps.perturb) << "p1 " << ps.p1 << " p2 " << ps.p2 << " gradient " << ps.gradient;
+    for (int trial = 0; trial < 120; ++trial) {
+      const int widths[] = {1, 2, 3, 4, 9, 16, 17, 18, 31, 64, 100, 257};
+      const int W = widths[trial % 12];
+      std::vector<std::int16_t> lo(W), lo_prev(W);
+      std::vector<std::uint8_t> img(W), img_prev(W);
+      int a = r.uniform(-20, 300), b = r.uniform(-20, 300);
+      for (int x = 0; x < W; ++x) {
+        const int jump = r.uniform(0, 15) == 0 ? 250 : 3;
+        a = std::clamp(a + r.uniform(-jump, jump), -300, 600);
+        b = std::clamp(b + r.uniform(-jump, jump), -300, 600);
+        lo[x] = static_cast<std::int16_t>(a);
+        lo_prev[x] = static_cast<std::int16_t>(b);
+        img[x] = static_cast<std::uint8_t>(r.uniform(0, 255));
+        img_prev[x] = static_cast<std::uint8_t>(r.uniform(0, 255));
+      }
+      const bool has_prev = trial % 5 != 0;
+      const StepRow row{lo.data(), has_prev ? lo_prev.data() : lo.data(), img.data(),
+                        has_prev ? img_prev.data() : img.data(), W, trial % 2 ? -1 : 1, has_prev};
+      std::vector<std::uint32_t> sh_ref(W + 16, 7), p2_ref(W + 16, 7), sh(W + 16), p2(W + 16);
+      step_inputs_scalar(row, by_step, sh_ref.data(), p2_ref.data());
+      for_each_target([&] {
+        std::fill(sh.begin(), sh.end(), 7);
+        std::fill(p2.begin(), p2.end(), 7);
+        step_inputs(row, by_step, f, sh.data(), p2.data());
+        ASSERT_EQ(sh, sh_ref) << "width " << W << " dir " << row.dir;
+        ASSERT_EQ(p2, p2_ref) << "width " << W << " dir " << row.dir;
+      });
+    }
+  }
+}
+
 // The 8-bit step is the 16-bit one wherever the bounds of narrow_paths_fit
 // hold: predecessor entries of a window g wide whose candidate lanes are at
 // most the largest cost + P2 and whose other lanes are 1024 and more, or

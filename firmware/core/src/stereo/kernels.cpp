@@ -63,6 +63,15 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
   narrow_pixel_scalar(g, pred, shift, p2, p1, cost, out, sum);
 #endif
 }
+void StepInputsN(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
+                 std::uint32_t* p2s) {
+#if HWY_TARGET != HWY_SCALAR
+  StepInputs(r, p2_by_step, f, shifts, p2s);
+#else
+  (void)f;
+  step_inputs_scalar(r, p2_by_step, shifts, p2s);
+#endif
+}
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -77,6 +86,12 @@ HWY_EXPORT(CostFull16N);
 HWY_EXPORT(CostFull8N);
 HWY_EXPORT(SelectFull8);
 HWY_EXPORT(NarrowPixelN);
+HWY_EXPORT(StepInputsN);
+
+void step_inputs(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
+                 std::uint32_t* p2s) {
+  HWY_DYNAMIC_DISPATCH(StepInputsN)(r, p2_by_step, f, shifts, p2s);
+}
 
 void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                   const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {

@@ -8,6 +8,7 @@
 // - a path entry ("L" of one pixel on one path) is read through a pointer
 //   to its first value with +inf in the lanes around the values that a
 //   step reads (see sgm.cpp for the row layout that guarantees it).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -85,6 +86,52 @@ void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::
                   const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
 void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                          const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
+
+// --- a row's step inputs (the narrow sweep) ------------------------------
+// What narrow_pixel takes besides the paths, for every pixel of a row of a
+// sweep in direction dir (+1: left to right and top down): group j < 3's
+// predecessor is pixel clamp(x - 1 + j) of the previous row, group 3's
+// pixel clamp(x - dir) of this row (clamped to [0, width)). Byte j of
+// shifts[x] = lo[x] - lo of group j's predecessor, saturated to int8 (a
+// shift past the window reads +inf on every lane already); byte j of
+// p2s[x] = p2_by_step[img[x] - img of that predecessor] (the matcher's
+// table, indexed -255..255; narrow sweeps have P2 < 255). On a sweep's
+// first row, lo_prev = lo and img_prev = img.
+struct StepRow {
+  const std::int16_t* lo;
+  const std::int16_t* lo_prev;
+  const std::uint8_t* img;
+  const std::uint8_t* img_prev;
+  int width, dir;
+  bool has_prev_row;
+};
+// The matcher's P2 table as max(trunc(num / (den + slope a)), least) for a
+// step of size a, in float, which step_inputs evaluates in vectors where
+// `exact` says that it gives the table's value for every step (else it
+// reads the table pixel by pixel). Float quotients of integers below 2^24
+// truncate to the integer quotient, so the adaptive P2 of SgmParams has an
+// exact formula for every parameter set that validate() admits up to
+// p2 * p2_gradient < 2^24.
+struct P2Formula {
+  float num = 0, den = 1, slope = 0;
+  int least = 0;
+  bool exact = false;
+  [[nodiscard]] int at(int a) const {
+    const float q = num / (den + slope * static_cast<float>(a));
+    return std::max(static_cast<int>(q), least);
+  }
+};
+// The matcher's P2 of every intensity step g = -255..255, at out[g + 255]:
+// max(p1 + 1, adaptive ? p2 * gradient / (gradient + |g|) : p2) (SgmParams).
+void p2_table(int p1, int p2, bool adaptive, int gradient, std::uint16_t* out);
+// That table as a P2Formula, `exact` if it gives every entry.
+P2Formula p2_formula(int p1, int p2, bool adaptive, int gradient, const std::uint16_t* p2_by_step);
+void step_inputs(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
+                 std::uint32_t* p2s);
+void step_inputs_scalar(const StepRow& r, const std::uint16_t* p2_by_step, std::uint32_t* shifts, std::uint32_t* p2s);
+// step_inputs_scalar of pixel x alone.
+void step_inputs_pixel(const StepRow& r, const std::uint16_t* p2_by_step, int x, std::uint32_t* shifts,
+                       std::uint32_t* p2s);
 
 // --- winner take all ---------------------------------------------------
 // Over the sums s on lanes [begin, end): the smallest sum, the

@@ -101,4 +101,42 @@ void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, cons
   }
 }
 
+void p2_table(int p1, int p2, bool adaptive, int gradient, std::uint16_t* out) {
+  for (int g = -255; g <= 255; ++g) {
+    const long long a = g < 0 ? -g : g;
+    const long long v = adaptive ? static_cast<long long>(p2) * gradient / (gradient + a) : p2;
+    out[g + 255] = static_cast<std::uint16_t>(std::max<long long>(p1 + 1, v));
+  }
+}
+
+P2Formula p2_formula(int p1, int p2, bool adaptive, int gradient, const std::uint16_t* p2_by_step) {
+  P2Formula f;
+  f.num = adaptive ? static_cast<float>(p2) * static_cast<float>(gradient) : static_cast<float>(p2);
+  f.den = adaptive ? static_cast<float>(gradient) : 1.0f;
+  f.slope = adaptive ? 1.0f : 0.0f;
+  f.least = p1 + 1;
+  f.exact = true;
+  for (int g = -255; g <= 255 && f.exact; ++g) f.exact = f.at(g < 0 ? -g : g) == p2_by_step[g];
+  return f;
+}
+
+void step_inputs_pixel(const StepRow& r, const std::uint16_t* p2_by_step, int x, std::uint32_t* shifts,
+                       std::uint32_t* p2s) {
+  std::uint32_t sh = 0, p2 = 0;
+  for (int j = 0; j < 4; ++j) {
+    const bool row_above = j < 3;
+    const int q = std::clamp(row_above ? x - 1 + j : x - r.dir, 0, r.width - 1);
+    const int s = std::clamp(r.lo[x] - (row_above ? r.lo_prev[q] : r.lo[q]), -128, 127);
+    sh |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(s))) << (8 * j);
+    const int g = int{r.img[x]} - int{row_above ? r.img_prev[q] : r.img[q]};
+    p2 |= static_cast<std::uint32_t>(p2_by_step[g]) << (8 * j);
+  }
+  shifts[x] = sh;
+  p2s[x] = p2;
+}
+
+void step_inputs_scalar(const StepRow& r, const std::uint16_t* p2_by_step, std::uint32_t* shifts, std::uint32_t* p2s) {
+  for (int x = 0; x < r.width; ++x) step_inputs_pixel(r, p2_by_step, x, shifts, p2s);
+}
+
 }  // namespace sw::core::kern

@@ -155,10 +155,76 @@ HWY_INLINE hn::Vec<DN> NarrowPixel(DN d, const std::uint8_t* pred, hn::Vec<DN> p
     if (v == V - 1) prev_last = l;
     hn::Store(l, d, out + v * N);
   }
-  NarrowSum<G>(out, sum);
+  if constexpr (G == 8 && hn::MaxLanes(DN()) == 32) {
+    // All four groups of 8 in the one vector: widened by halves and added
+    // in registers (the loads of NarrowSum wait for the store).
+    const hn::Half<DN> dh;
+    const hn::Repartition<std::uint16_t, DN> d16;
+    const hn::Half<decltype(d16)> d16h;
+    const auto pairs = hn::Add(hn::PromoteTo(d16, hn::LowerHalf(dh, prev_last)), hn::PromoteTo(d16, hn::UpperHalf(dh, prev_last)));
+    hn::StoreU(hn::Add(hn::LowerHalf(d16h, pairs), hn::UpperHalf(d16h, pairs)), d16h, sum);
+  } else {
+    NarrowSum<G>(out, sum);
+  }
   return prev_last;
 }
 #endif
+
+// A row's step inputs (step_inputs_scalar) in vectors of pixels whose four
+// predecessors are inside the image, one 32-bit lane a pixel: this takes
+// the scalar work of the shifts and P2s (about half the instructions of a
+// pixel's step) out of the paths' loop, whose instruction count bounds the
+// sweep.
+template <class DI>
+HWY_INLINE hn::Vec<DI> ShiftBytes(DI di, hn::Vec<DI> lo, const std::int16_t* q) {
+  const hn::Rebind<std::int16_t, DI> d16;
+  const auto s = hn::Sub(lo, hn::PromoteTo(di, hn::LoadU(d16, q)));
+  return hn::And(hn::Min(hn::Max(s, hn::Set(di, -128)), hn::Set(di, 127)), hn::Set(di, 0xFF));
+}
+
+// P2Formula::at of the steps from the predecessors' intensities at q.
+template <class DI>
+HWY_INLINE hn::Vec<DI> P2Bytes(DI di, const P2Formula& f, hn::Vec<DI> ix, const std::uint8_t* q) {
+  const hn::Rebind<std::uint8_t, DI> d8;
+  const hn::Rebind<float, DI> df;
+  const auto a = hn::ConvertTo(df, hn::Abs(hn::Sub(ix, hn::PromoteTo(di, hn::LoadU(d8, q)))));
+  const auto quotient = hn::Div(hn::Set(df, f.num), hn::Add(hn::Set(df, f.den), hn::Mul(hn::Set(df, f.slope), a)));
+  return hn::Max(hn::ConvertTo(di, quotient), hn::Set(di, f.least));
+}
+
+// Four vectors of bytes (in the low byte of each lane) packed into one.
+template <class DI>
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<DI>> PackFour(DI /*di*/, hn::Vec<DI> b0, hn::Vec<DI> b1, hn::Vec<DI> b2,
+                                                      hn::Vec<DI> b3) {
+  const hn::RebindToUnsigned<DI> du;
+  return hn::Or(hn::Or(hn::BitCast(du, b0), hn::ShiftLeft<8>(hn::BitCast(du, b1))),
+                hn::Or(hn::ShiftLeft<16>(hn::BitCast(du, b2)), hn::ShiftLeft<24>(hn::BitCast(du, b3))));
+}
+
+HWY_INLINE void StepInputs(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
+                           std::uint32_t* p2s) {
+  const int W = r.width;
+  int x = 0;
+  if (r.has_prev_row && f.exact && W > 2) {
+    step_inputs_pixel(r, p2_by_step, x++, shifts, p2s);
+    const hn::ScalableTag<std::int32_t> di;
+    const hn::RebindToUnsigned<decltype(di)> du;
+    const hn::Rebind<std::int16_t, decltype(di)> d16;
+    const hn::Rebind<std::uint8_t, decltype(di)> d8;
+    const int N = static_cast<int>(hn::Lanes(di));
+    for (; x + N <= W - 1; x += N) {  // x - 1 .. x + N within the row
+      const auto lo = hn::PromoteTo(di, hn::LoadU(d16, r.lo + x));
+      hn::StoreU(PackFour(di, ShiftBytes(di, lo, r.lo_prev + x - 1), ShiftBytes(di, lo, r.lo_prev + x),
+                          ShiftBytes(di, lo, r.lo_prev + x + 1), ShiftBytes(di, lo, r.lo + x - r.dir)),
+                 du, shifts + x);
+      const auto ix = hn::PromoteTo(di, hn::LoadU(d8, r.img + x));
+      hn::StoreU(PackFour(di, P2Bytes(di, f, ix, r.img_prev + x - 1), P2Bytes(di, f, ix, r.img_prev + x),
+                          P2Bytes(di, f, ix, r.img_prev + x + 1), P2Bytes(di, f, ix, r.img + x - r.dir)),
+                 du, p2s + x);
+    }
+  }
+  for (; x < W; ++x) step_inputs_pixel(r, p2_by_step, x, shifts, p2s);
+}
 
 // The shifts of four predecessors as bytes, each saturated to int8 (a
 // shift of G + 1 or more reads +inf on every lane already).

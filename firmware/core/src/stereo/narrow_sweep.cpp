@@ -74,6 +74,7 @@ void NarrowRows(const SweepContext& c, int dir) {
   std::memset(bufs.get(), 0xFF, 2 * buf_len);
   alignas(64) std::uint8_t step[kSlot];
   SelectScratch scratch(W, G);
+  std::vector<std::uint32_t> shifts(static_cast<std::size_t>(W)), p2s(static_cast<std::size_t>(W));
   const std::uint16_t* p2_table = c.p2_by_step();
   const auto vp1 = hn::Set(d, static_cast<std::uint8_t>(c.p->p1));
 
@@ -95,33 +96,11 @@ void NarrowRows(const SweepContext& c, int dir) {
     const std::uint8_t* prv = bufs.get() + static_cast<std::size_t>(parity ^ 1) * buf_len + kSlot;
     auto lprev = hn::Set(d, 0xFF);  // the horizontal path starts at x0
     std::uint16_t* const vrow = c.volume + row0;
+    kn::StepInputs(kern::StepRow{lo_row, lo_prev, img, img_prev, W, dir, has_prev_row}, p2_table, c.p2_formula,
+                   shifts.data(), p2s.data());
     for (int x = x0; x != x1; x += dir) {
       PrefetchVolume<G>(vrow, x, dir, W, first);
-      const int lo = lo_row[x];
-      // Groups 0..2: predecessors x - 1, x, x + 1 of the previous row;
-      // group 3: the previous pixel of this row.
-      int shift[4];
-      std::uint32_t p2s = 0;
-      if (has_prev_row && x > 0 && x < W - 1) {
-        const int ix = img[x];
-        const std::uint8_t* ip = img_prev + x - 1;
-        for (int j = 0; j < 3; ++j) shift[j] = lo - lo_prev[x - 1 + j];
-        shift[3] = lo - lo_row[x - dir];
-        p2s = static_cast<std::uint32_t>(p2_table[ix - ip[0]]) | static_cast<std::uint32_t>(p2_table[ix - ip[1]]) << 8 |
-              static_cast<std::uint32_t>(p2_table[ix - ip[2]]) << 16 |
-              static_cast<std::uint32_t>(p2_table[ix - img[x - dir]]) << 24;
-      } else {
-        // Predecessors outside the image (or the first row) read +inf
-        // entries: any shift and P2 give L = C.
-        for (int j = 0; j < 4; ++j) {
-          const bool row_path = j < 3;
-          const int px = std::clamp(row_path ? x - 1 + j : x - dir, 0, W - 1);
-          shift[j] = lo - (row_path ? lo_prev[px] : lo_row[px]);
-          const int g = int{img[x]} - int{row_path ? img_prev[px] : img[px]};
-          p2s |= static_cast<std::uint32_t>(p2_table[g]) << (8 * j);
-        }
-      }
-      lprev = kn::NarrowPixel<G>(d, prv + kSlot * static_cast<std::size_t>(x), lprev, kn::PackShifts(shift), p2s, vp1,
+      lprev = kn::NarrowPixel<G>(d, prv + kSlot * static_cast<std::size_t>(x), lprev, shifts[static_cast<std::size_t>(x)], p2s[static_cast<std::size_t>(x)], vp1,
                                  cost8.get() + static_cast<std::size_t>(x) * G, step, sum_row + static_cast<std::size_t>(x) * G);
       // group j is read by pixel x + 1 - j of the next row
       for (int j = 0; j < 3; ++j)

@@ -170,12 +170,9 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   ex.run(2, [&](int k) { (k == 0 ? cl : cr) = census(k == 0 ? left : right, p.census); });
   if (times) times->emplace_back("census", ms_since(t0));
 
-  detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr, nullptr};
-  for (int g = -255; g <= 255; ++g) {
-    const int a = g < 0 ? -g : g;
-    const int v = p.adaptive_p2 ? p.p2 * p.p2_gradient / (p.p2_gradient + a) : p.p2;
-    c.p2_of_step[static_cast<std::size_t>(g + 255)] = static_cast<std::uint16_t>(std::max(p.p1 + 1, v));
-  }
+  detail::SweepContext c{&left, &cl, &cr, &win, &p, {}, nullptr, nullptr, nullptr, nullptr, nullptr, {}};
+  kern::p2_table(p.p1, p.p2, p.adaptive_p2, p.p2_gradient, c.p2_of_step.data());
+  c.p2_formula = kern::p2_formula(p.p1, p.p2, p.adaptive_p2, p.p2_gradient, c.p2_by_step());
 
   // Two sweeps, concurrently when there are two workers; they meet in the
   // middle, and each row is selected as soon as both have passed it, by

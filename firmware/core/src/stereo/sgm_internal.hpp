@@ -128,6 +128,8 @@ struct SweepContext {
   std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume
   SelectQueue* queue;
   Disparity* out;
+  // The table as a formula, for the narrow sweep's vectors (P2Formula).
+  kern::P2Formula p2_formula;
 };
 
 // Lanes [begin, end) of pixel (x, window lo, width w) that are real
