@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -237,6 +238,81 @@ TEST(Kernels, NarrowPixelMatchesScalar) {
       narrow_pixel(g, pred.data(), shift, p2, p1, cost.data(), out.data(), sum.data());
       ASSERT_EQ(out, out_ref) << "g " << g;
       ASSERT_EQ(sum, sum_ref) << "g " << g;
+    });
+  }
+}
+
+// Right views kept in banks and merged against one array updated by every
+// pixel in order: rows of pixels with 8- and 16-lane windows at random
+// starts, sums from a narrow range (many ties between pixels) and +inf.
+TEST(Kernels, MergedBanksAreOneArrayInPixelOrder) {
+  Rng r;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int W = r.uniform(1, 300), w = trial % 2 ? 16 : 8, banks = 4;
+    const std::size_t len = static_cast<std::size_t>(W + w + kChunk);
+    std::vector<std::uint16_t> best1(len, kInf), disp1(len, kInf), best(banks * len, kInf), disp(banks * len, kInf);
+    const int range = trial % 3 == 0 ? 3 : 400;
+    std::vector<std::uint16_t> s(w);
+    for (int x = 0; x < W; ++x) {
+      const int lo = r.uniform(0, std::max(0, x));
+      for (auto& v : s) v = static_cast<std::uint16_t>(r.uniform(0, 9) == 0 ? kInf : r.uniform(0, range));
+      const int b = r.uniform(0, 2), e = std::min(w, x - lo + 1);
+      const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
+      right_min_scalar(s.data(), w, b, e, lo, best1.data() + j0, disp1.data() + j0);
+      const std::size_t bank = static_cast<std::size_t>(x % banks) * len;
+      right_min_scalar(s.data(), w, b, e, lo, best.data() + bank + j0, disp.data() + bank + j0);
+    }
+    for_each_target([&] {
+      std::vector<std::uint16_t> bm = best, dm = disp;
+      merge_banks(bm.data(), dm.data(), len, banks);
+      ASSERT_TRUE(std::equal(best1.begin(), best1.end(), bm.begin())) << "trial " << trial;
+      ASSERT_TRUE(std::equal(disp1.begin(), disp1.end(), dm.begin())) << "trial " << trial;
+    });
+  }
+}
+
+// Eight pixels decided side by side against select_winner and decide pixel
+// by pixel: sums with ties (a narrow range), +inf lanes, pixels of all +inf,
+// winners at the window's ends, second bests near the uniqueness bound, and
+// every sub-pixel fit. The values must match to the bit.
+TEST(Kernels, SelectGroup8MatchesScalar) {
+  Rng r;
+  const SubpixelFit fits[] = {SubpixelFit::kNone, SubpixelFit::kParabola, SubpixelFit::kSymmetricV};
+  const unsigned uniqs[] = {100, 90, 85, 1};
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<std::uint16_t> s(64);
+    std::vector<std::int16_t> lo(8);
+    const int range = trial % 3 == 0 ? 6 : trial % 3 == 1 ? 200 : 60000;
+    for (int i = 0; i < 8; ++i) {
+      lo[i] = static_cast<std::int16_t>(r.uniform(0, 4088));
+      const int kind = r.uniform(0, 9);
+      for (int k = 0; k < 8; ++k) {
+        int v = r.uniform(0, range);
+        if (kind == 0) v = kInf;                                  // no candidate
+        if (kind == 1 && r.uniform(0, 2) == 0) v = kInf;          // some +inf lanes
+        if (kind == 2 && k != 0 && k != 7) v = std::max(v, range / 2);  // the winner at an end
+        s[8 * i + k] = static_cast<std::uint16_t>(v);
+      }
+      if (kind == 3) {  // a second best at the uniqueness bound of 85 %
+        const int best = r.uniform(1, 500);
+        const int k = r.uniform(0, 7), k2 = (k + 3) % 8;
+        for (int j = 0; j < 8; ++j) s[8 * i + j] = static_cast<std::uint16_t>(best * 2 + r.uniform(0, 50));
+        s[8 * i + k] = static_cast<std::uint16_t>(best * 85);
+        s[8 * i + k2] = static_cast<std::uint16_t>(best * 100 + r.uniform(-1, 1));
+      }
+    }
+    const SubpixelFit fit = fits[trial % 3];
+    const unsigned uniq = uniqs[(trial / 3) % 4];
+    std::vector<int> d_ref(8), d(8);
+    std::vector<float> v_ref(8), v(8);
+    select_group8_scalar(s.data(), lo.data(), fit, uniq, d_ref.data(), v_ref.data());
+    for_each_target([&] {
+      std::fill(d.begin(), d.end(), 12345);
+      select_group8(s.data(), lo.data(), fit, uniq, d.data(), v.data());
+      ASSERT_EQ(d, d_ref) << "trial " << trial;
+      for (int i = 0; i < 8; ++i)
+        ASSERT_EQ(std::memcmp(&v[i], &v_ref[i], sizeof(float)), 0)
+            << "trial " << trial << " pixel " << i << ": " << v[i] << " against " << v_ref[i];
     });
   }
 }

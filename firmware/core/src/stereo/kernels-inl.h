@@ -9,6 +9,8 @@
 #define SW_STEREO_KERNELS_INL_H_
 #endif
 
+#include <cmath>
+
 #include <hwy/highway.h>
 
 #include "stereo/kernels.hpp"
@@ -260,6 +262,54 @@ struct NearMasks {
 alignas(64) static constexpr NearMasks kNearMaskTable{};
 static constexpr const std::uint16_t (&kNearMask)[kChunk][kChunk] = kNearMaskTable.m;
 
+// merge_banks (kernels.hpp).
+HWY_INLINE void MergeBanks(std::uint16_t* best, std::uint16_t* disp, std::size_t len, int banks) {
+  const hn::ScalableTag<std::uint16_t> d;
+  const std::size_t N = hn::Lanes(d);
+  std::size_t j = 0;
+  for (; j + N <= len; j += N) {
+    auto b0 = hn::LoadU(d, best + j), d0 = hn::LoadU(d, disp + j);
+    for (int k = 1; k < banks; ++k) {
+      const auto bb = hn::LoadU(d, best + k * len + j), db = hn::LoadU(d, disp + k * len + j);
+      // bb < b0 or (bb == b0 and db < d0), without unsigned Lt (absent in Highway 1.0.3)
+      const auto below = hn::Not(hn::Eq(hn::Min(bb, b0), b0));
+      const auto tie_below = hn::And(hn::Eq(bb, b0), hn::Not(hn::Eq(hn::Min(db, d0), d0)));
+      d0 = hn::IfThenElse(hn::Or(below, tie_below), db, d0);
+      b0 = hn::Min(bb, b0);
+    }
+    hn::StoreU(b0, d, best + j);
+    hn::StoreU(d0, d, disp + j);
+  }
+  for (; j < len; ++j)
+    for (int k = 1; k < banks; ++k) {
+      const std::uint16_t bb = best[k * len + j], db = disp[k * len + j];
+      if (bb < best[j] || (bb == best[j] && db < disp[j])) {
+        best[j] = bb;
+        disp[j] = db;
+      }
+    }
+}
+
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+// RightMin of a whole window of kWidth = 8 or 16 lanes (every lane a
+// candidate); returns the sums it loaded.
+template <int kWidth>
+HWY_INLINE hn::Vec<hn::CappedTag<std::uint16_t, kWidth>> RightMinFull(const std::uint16_t* sums, int lo,
+                                                                     std::uint16_t* best, std::uint16_t* disp) {
+  using DW = hn::CappedTag<std::uint16_t, kWidth>;
+  const DW d;
+  const hn::RebindToSigned<DW> di;
+  const auto s = hn::LoadU(d, sums);
+  const auto old = hn::LoadU(d, best);
+  const auto m = hn::Min(s, old);
+  const auto better = hn::Not(hn::Eq(m, old));
+  hn::StoreU(m, d, best);
+  hn::StoreU(hn::IfThenElse(better, hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo))), hn::LoadU(d, disp)), d,
+             disp);
+  return s;
+}
+#endif
+
 // RightMin, then SelectWinner, of a whole window of kWidth = 8 or 16 lanes
 // (every lane a candidate) from one load of the sums: the common case of
 // the slot sweep. Same results as the two kernels with w = kWidth,
@@ -271,14 +321,7 @@ HWY_INLINE Winner SelectFull(const std::uint16_t* sums, int lo, std::uint16_t* b
   using DW = hn::CappedTag<std::uint16_t, kWidth>;
   if constexpr (hn::MaxLanes(DW()) >= static_cast<std::size_t>(kWidth)) {
     const DW d;
-    const hn::RebindToSigned<DW> di;
-    const auto s = hn::LoadU(d, sums);
-    const auto old = hn::LoadU(d, best);
-    const auto m = hn::Min(s, old);
-    const auto better = hn::Not(hn::Eq(m, old));
-    hn::StoreU(m, d, best);
-    hn::StoreU(hn::IfThenElse(better, hn::BitCast(d, LaneIndex(di, static_cast<std::size_t>(lo))), hn::LoadU(d, disp)), d,
-               disp);
+    const auto s = RightMinFull<kWidth>(sums, lo, best, disp);
     Winner r{MinLane(d, s), -1, kInf};
     if (r.best == kInf) return r;
     r.index = static_cast<int>(hn::FindFirstTrue(d, hn::Eq(s, hn::Set(d, r.best))));
@@ -297,6 +340,99 @@ HWY_INLINE Winner SelectFull16(const std::uint16_t* sums, int lo, std::uint16_t*
 HWY_INLINE Winner SelectFull8(const std::uint16_t* sums, int lo, std::uint16_t* best, std::uint16_t* disp) {
   return SelectFull<kUnit>(sums, lo, best, disp);
 }
+
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+inline constexpr bool kHasGroup8 = true;
+
+// Lanes of 32 or 64 bits of x and y interleaved (as InterleaveLower/Upper),
+// seen as u16.
+template <class DW, bool kUpper>
+HWY_INLINE hn::Vec<D8> Interleave(hn::Vec<D8> x, hn::Vec<D8> y) {
+  const D8 d;
+  const DW dw;
+  if constexpr (kUpper)
+    return hn::BitCast(d, hn::InterleaveUpper(dw, hn::BitCast(dw, x), hn::BitCast(dw, y)));
+  else
+    return hn::BitCast(d, hn::InterleaveLower(dw, hn::BitCast(dw, x), hn::BitCast(dw, y)));
+}
+
+// The decision (decide) of four pixels, in 32-bit lanes: their winners'
+// sums, second bests, neighbours' sums and lanes, window starts.
+template <class DI>
+HWY_INLINE void DecideFour(DI di, SubpixelFit fit, unsigned uniq, hn::Vec<DI> best, hn::Vec<DI> second, hn::Vec<DI> cm,
+                           hn::Vec<DI> cp, hn::Vec<DI> idx, hn::Vec<DI> lo, int* dout, float* vout) {
+  const hn::Rebind<float, DI> df;
+  const auto inf = hn::Set(di, kInf);
+  const auto unique = hn::Or(hn::Eq(second, inf), hn::Not(hn::Gt(hn::Mul(hn::Set(di, 100), best),
+                                                                   hn::Mul(hn::Set(di, static_cast<int>(uniq)), second))));
+  const auto ok = hn::And(hn::Not(hn::Eq(best, inf)), unique);
+  const auto d = hn::Add(lo, idx);
+  auto v = hn::ConvertTo(df, d);
+  if (fit != SubpixelFit::kNone) {
+    // subpixel_offset where both neighbours are in the window (1 <= idx <= 6)
+    const auto den = fit == SubpixelFit::kParabola ? hn::Sub(hn::Add(cm, cp), hn::Add(best, best)) : hn::Sub(hn::Max(cm, cp), best);
+    const auto use = hn::And(hn::And(hn::Gt(den, hn::Zero(di)), hn::Gt(idx, hn::Zero(di))), hn::Lt(idx, hn::Set(di, 7)));
+    const auto den2 = hn::Max(hn::Add(den, den), hn::Set(di, 1));  // divided only where used
+    const auto frac = hn::Div(hn::ConvertTo(df, hn::Sub(cm, cp)), hn::ConvertTo(df, den2));
+    v = hn::Add(v, hn::IfThenElseZero(hn::RebindMask(df, use), frac));
+  }
+  hn::StoreU(hn::IfThenElse(ok, d, hn::Set(di, -1)), di, dout);
+  hn::StoreU(hn::IfThenElse(hn::RebindMask(df, ok), v, hn::Set(df, HUGE_VALF)), df, vout);
+}
+
+HWY_INLINE void SelectGroup8(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* dout,
+                             float* vout) {
+  const D8 d;
+  using V = hn::Vec<D8>;
+  using D8x32 = hn::Repartition<std::uint32_t, D8>;
+  using D8x64 = hn::Repartition<std::uint64_t, D8>;
+  // Transposed: t[k] holds lane k of pixels 0..7.
+  V r[8], a[8], t[8];
+  for (int i = 0; i < 8; ++i) r[i] = hn::LoadU(d, s + kUnit * i);
+  for (int i = 0; i < 8; i += 2) {
+    a[i] = hn::InterleaveLower(d, r[i], r[i + 1]);  // pixels i, i+1 at lanes 0..3
+    a[i + 1] = hn::InterleaveUpper(d, r[i], r[i + 1]);  // ... at lanes 4..7
+  }
+  V b[8];
+  for (int h = 0; h < 8; h += 4) {  // pixels 0..3, then 4..7
+    b[h] = Interleave<D8x32, false>(a[h], a[h + 2]);       // lanes 0, 1
+    b[h + 1] = Interleave<D8x32, true>(a[h], a[h + 2]);    // lanes 2, 3
+    b[h + 2] = Interleave<D8x32, false>(a[h + 1], a[h + 3]);  // lanes 4, 5
+    b[h + 3] = Interleave<D8x32, true>(a[h + 1], a[h + 3]);   // lanes 6, 7
+  }
+  for (int k = 0; k < 8; k += 2) {
+    t[k] = Interleave<D8x64, false>(b[k / 2], b[k / 2 + 4]);
+    t[k + 1] = Interleave<D8x64, true>(b[k / 2], b[k / 2 + 4]);
+  }
+  V best = t[0];
+  for (int k = 1; k < 8; ++k) best = hn::Min(best, t[k]);
+  V idx = hn::Set(d, 7);  // the first lane holding the minimum
+  for (int k = 6; k >= 0; --k) idx = hn::IfThenElse(hn::Eq(t[k], best), hn::Set(d, static_cast<std::uint16_t>(k)), idx);
+  V at[8];  // all ones where the winner is lane k
+  for (int k = 0; k < 8; ++k) at[k] = hn::VecFromMask(d, hn::Eq(idx, hn::Set(d, static_cast<std::uint16_t>(k))));
+  // the second best: lanes idx - 1 .. idx + 1 left out by OR-ing them to kInf
+  V second = hn::Or(t[0], hn::Or(at[0], at[1]));
+  for (int k = 1; k < 7; ++k) second = hn::Min(second, hn::Or(t[k], hn::Or(hn::Or(at[k - 1], at[k]), at[k + 1])));
+  second = hn::Min(second, hn::Or(t[7], hn::Or(at[6], at[7])));
+  V cm = hn::And(t[0], at[1]), cp = hn::And(t[7], at[6]);  // the winner's neighbours' sums
+  for (int k = 1; k < 7; ++k) {
+    cm = hn::Or(cm, hn::And(t[k], at[k + 1]));
+    cp = hn::Or(cp, hn::And(t[k], at[k - 1]));
+  }
+  const hn::Half<D8> dh;
+  const hn::Rebind<std::int32_t, decltype(dh)> di;
+  const hn::Rebind<std::int16_t, decltype(dh)> dl;
+  auto lower = [&](V v) { return hn::PromoteTo(di, hn::LowerHalf(dh, v)); };
+  auto upper = [&](V v) { return hn::PromoteTo(di, hn::UpperHalf(dh, v)); };
+  const std::size_t n = hn::Lanes(di);
+  DecideFour(di, fit, uniq, lower(best), lower(second), lower(cm), lower(cp), lower(idx),
+             hn::PromoteTo(di, hn::LoadU(dl, lo)), dout, vout);
+  DecideFour(di, fit, uniq, upper(best), upper(second), upper(cm), upper(cp), upper(idx),
+             hn::PromoteTo(di, hn::LoadU(dl, lo + n)), dout + n, vout + n);
+}
+#else
+inline constexpr bool kHasGroup8 = false;
+#endif
 
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();

@@ -63,6 +63,13 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
   narrow_pixel_scalar(g, pred, shift, p2, p1, cost, out, sum);
 #endif
 }
+void SelectGroup8N(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d, float* v) {
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+  SelectGroup8(s, lo, fit, uniq, d, v);
+#else
+  select_group8_scalar(s, lo, fit, uniq, d, v);
+#endif
+}
 void StepInputsN(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
                  std::uint32_t* p2s) {
 #if HWY_TARGET != HWY_SCALAR
@@ -87,6 +94,16 @@ HWY_EXPORT(CostFull8N);
 HWY_EXPORT(SelectFull8);
 HWY_EXPORT(NarrowPixelN);
 HWY_EXPORT(StepInputsN);
+HWY_EXPORT(SelectGroup8N);
+HWY_EXPORT(MergeBanks);
+
+void merge_banks(std::uint16_t* best, std::uint16_t* disp, std::size_t len, int banks) {
+  HWY_DYNAMIC_DISPATCH(MergeBanks)(best, disp, len, banks);
+}
+
+void select_group8(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d, float* v) {
+  HWY_DYNAMIC_DISPATCH(SelectGroup8N)(s, lo, fit, uniq, d, v);
+}
 
 void step_inputs(const StepRow& r, const std::uint16_t* p2_by_step, const P2Formula& f, std::uint32_t* shifts,
                  std::uint32_t* p2s) {

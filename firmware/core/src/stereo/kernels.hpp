@@ -12,6 +12,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sw/core/stereo/sgm.hpp"
+
 namespace sw::core::kern {
 
 inline constexpr std::uint16_t kInf = 0xFFFF;
@@ -154,10 +156,36 @@ void right_min(const std::uint16_t* s, int w, int begin, int end, int lo, std::u
 void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best,
                       std::uint16_t* disp);
 
+// Right-view winners kept in `banks` arrays of len lanes one after the
+// other (left pixel x updating bank x % banks with right_min) merged into
+// bank 0: per lane the smallest best, and among banks that have it the
+// smallest disparity, which is what one array updated by every pixel in
+// order of x would hold (the first pixel to reach a minimum keeps it, and
+// for one right pixel a smaller x is a smaller disparity).
+void merge_banks(std::uint16_t* best, std::uint16_t* disp, std::size_t len, int banks);
+
 // right_min, then select_winner, on a whole window of w = 16 or 8 lanes
 // (begin = 0, end = w): the slot sweep's common case in one kernel. Its
 // twin is the two scalar kernels in that order.
 Winner select_full16(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp);
 Winner select_full8(const std::uint16_t* s, int lo, std::uint16_t* best, std::uint16_t* disp);
+
+// --- a winner's disparity ----------------------------------------------
+// A pixel's decision from its window's winner (decide, decide.hpp): the
+// integer disparity lo + index, or -1 where there is no winner or it is not
+// unique (100 best > uniq second, uniq = 100 - the uniqueness percent);
+// its value lo + index plus the sub-pixel offset (subpixel_offset with
+// `fit`) of the sums at index - 1, index, index + 1 where both neighbours
+// are lanes in [begin, end), else lo + index; +inf where d = -1.
+struct Decision {
+  int d;
+  float v;
+};
+// select_winner and decide of eight consecutive pixels with whole windows
+// of 8 lanes (s: 8 sums a pixel; begin = 0, end = 8), side by side in
+// vectors: the selection's common case at full resolution. No right view.
+void select_group8(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d, float* v);
+void select_group8_scalar(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d,
+                          float* v);
 
 }  // namespace sw::core::kern

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "kernels.hpp"
+#include "stereo/decide.hpp"
 
 namespace sw::core::kern {
 namespace {
@@ -70,6 +71,16 @@ Winner select_winner_scalar(const std::uint16_t* s, int w, int begin, int end) {
     r.second = std::min(r.second, s[k]);
   }
   return r;
+}
+
+void select_group8_scalar(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d,
+                          float* v) {
+  for (int i = 0; i < 8; ++i) {
+    const std::uint16_t* si = s + kUnit * i;
+    const Decision r = decide(select_winner_scalar(si, kUnit, 0, kUnit), si, lo[i], 0, kUnit, fit, uniq);
+    d[i] = r.d;
+    v[i] = r.v;
+  }
 }
 
 void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo, std::uint16_t* best,

@@ -18,6 +18,7 @@
 
 #include "stereo/kernels-inl.h"
 #include "stereo/sgm_internal.hpp"
+#include "stereo/decide.hpp"
 #include "stereo/subpixel.hpp"
 
 HWY_BEFORE_NAMESPACE();
@@ -119,14 +120,29 @@ HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t
 
 // A selecting thread's scratch rows: the integer winners and the reversed
 // right-view minima (padded past the image by a window).
+// At full resolution (windows of 8 lanes) the right-view minima are kept
+// in kBanks banks, pixel x writing bank x % kBanks: a pixel's
+// read-modify-write of a window overlapping the previous pixel's by all but
+// one lane waits for that store to complete (a store that cannot be
+// forwarded to a load it only partly covers), and with one bank these
+// waits chained every pixel of a row. The banks are merged before the
+// left-right check (kern::merge_banks). (Measured, 1.6 MP, one thread: the
+// full-resolution level -0.9 ms; at 16 lanes the merge costs more than the
+// banks gain.)
+inline constexpr int kBanks = 4;
+template <int kWidth>
+inline constexpr int kBanksOf = kWidth == kern::kUnit ? kBanks : 1;
 struct SelectScratch {
   std::vector<int> dint;
+  std::size_t len;  // of a bank
   std::vector<std::uint16_t> best_r, disp_r;
   SelectScratch(int width, int max_window)
       : dint(static_cast<std::size_t>(width)),
-        best_r(static_cast<std::size_t>(width) + static_cast<std::size_t>(max_window) + kern::kChunk),
+        len(static_cast<std::size_t>(width) + static_cast<std::size_t>(max_window) + kern::kChunk),
+        best_r(kBanks * len),
         disp_r(best_r.size()) {}
 };
+
 
 // Winners of row y from its complete sums in the volume, the right-view
 // winners from the same sums, and the left-right check. kWidth (a slot
@@ -150,15 +166,38 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
   const int lr_tolerance = c.p->lr_tolerance;
   const float inf = std::numeric_limits<float>::infinity();
   const auto uniq = static_cast<unsigned>(100 - c.p->uniqueness);
-  std::fill(best_r.begin(), best_r.end(), kern::kInf);
-  std::fill(disp_r.begin(), disp_r.end(), kern::kInf);
+  const std::size_t bank_len = scratch.len;
+  std::fill_n(best_r.begin(), kBanksOf<kWidth> * bank_len, kern::kInf);
+  std::fill_n(disp_r.begin(), kBanksOf<kWidth> * bank_len, kern::kInf);
   float* out = c.out->row(y);
   int* dint_row = scratch.dint.data();
   const std::uint16_t* a = c.volume + row0;
   std::uint16_t* best_row = best_r.data();
   std::uint16_t* disp_row = disp_r.data();
   constexpr int kC = kern::kChunk, kU = kern::kUnit;
-  for (int x = 0; x < W; ++x) {
+  // reversed right-view arrays (j = W-1-xr), padded past xr < 0, in banks
+  auto right_at = [&](int x, int lo) {
+    return static_cast<std::size_t>(W - 1 - x + lo) + static_cast<std::size_t>(x % kBanksOf<kWidth>) * bank_len;
+  };
+  for (int x = 0; x < W;) {
+#if HWY_TARGET != HWY_SCALAR && !HWY_HAVE_SCALABLE
+    if constexpr (kWidth == kU) {
+      // Eight pixels whose windows are all candidates: their right views
+      // one by one, their winners side by side (select_group8).
+      bool group = x + 8 <= W;
+      for (int i = 0; i < 8 && group; ++i) group = all_lanes_valid(min_disp, max_disp, x + i, lo_row[x + i], kU);
+      if (group) {
+        const std::uint16_t* sa = a + static_cast<std::size_t>(x) * kU;
+        for (int i = 0; i < 8; ++i) {
+          const std::size_t j0 = right_at(x + i, lo_row[x + i]);
+          (void)kn::RightMinFull<kU>(sa + kU * i, lo_row[x + i], best_row + j0, disp_row + j0);
+        }
+        kn::SelectGroup8(sa, lo_row + x, fit, uniq, dint_row + x, out + x);
+        x += 8;
+        continue;
+      }
+    }
+#endif
     const int lo = lo_row[x];
     int w, bg, en;
     const std::uint16_t* sa;
@@ -180,11 +219,9 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
       valid_lanes(min_disp, max_disp, x, lo, w, bg, en);
       full = (w == kC || w == kU) && bg == 0 && en == w;
     }
-    int d = -1;  // invalid unless a unique winner is found
-    float v = inf;
+    kern::Decision r{-1, inf};  // invalid unless a unique winner is found
     if (bg < en) {
-      // reversed right-view arrays (j = W-1-xr), padded past xr < 0
-      const std::size_t j0 = static_cast<std::size_t>(W - 1 - x + lo);
+      const std::size_t j0 = right_at(x, lo);
       kern::Winner wn;
       if (full) {
         // the common case: one load of the sums for both views
@@ -199,17 +236,13 @@ HWY_INLINE void SelectRowOf(const SweepContext& c, int y, SelectScratch& scratch
         kn::RightMin(sa, w, bg, en, lo, best_row + j0, disp_row + j0);
         wn = kn::SelectWinner(sa, w, bg, en);
       }
-      if (wn.index >= 0 && (wn.second == kern::kInf || 100u * wn.best <= uniq * wn.second)) {
-        const int k = wn.index;
-        float frac = 0.0f;
-        if (k - 1 >= bg && k + 1 < en) frac = subpixel_offset(fit, sa[k - 1], sa[k], sa[k + 1]);
-        d = lo + k;
-        v = static_cast<float>(lo + k) + frac;
-      }
+      r = kern::decide(wn, sa, lo, bg, en, fit, uniq);
     }
-    dint_row[x] = d;
-    out[x] = v;
+    dint_row[x] = r.d;
+    out[x] = r.v;
+    ++x;
   }
+  if (kBanksOf<kWidth> > 1) kn::MergeBanks(best_r.data(), disp_r.data(), bank_len, kBanksOf<kWidth>);
   for (int x = 0; x < W; ++x) {
     const int d = dint_row[x];
     if (d < 0) continue;
