@@ -45,15 +45,16 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
   auto run = [&](auto gc) {
     constexpr int G = decltype(gc)::value;
     const DN d;
-    alignas(64) std::uint8_t in[4 * G], res[4 * G], c[G];  // as the sweep's buffers: aligned
-    std::copy_n(pred, 4 * G, in);
-    std::copy_n(cost, G, c);
+    // as the sweep's buffers: aligned, in headroom (255 - value)
+    alignas(64) std::uint8_t in[4 * G], res[4 * G], c[G];
+    for (int i = 0; i < 4 * G; ++i) in[i] = static_cast<std::uint8_t>(255 - pred[i]);
+    for (int i = 0; i < G; ++i) c[i] = static_cast<std::uint8_t>(255 - cost[i]);
     const std::uint32_t p4 = static_cast<std::uint32_t>(p2[0]) | static_cast<std::uint32_t>(p2[1]) << 8 |
                              static_cast<std::uint32_t>(p2[2]) << 16 | static_cast<std::uint32_t>(p2[3]) << 24;
     // the horizontal path's predecessor from memory too: the last vector
     const std::size_t last = 4 * G - hn::Lanes(d);
     (void)NarrowPixel<G>(d, in, hn::Load(d, in + last), PackShifts(shift), p4, hn::Set(d, p1), c, res, sum);
-    std::copy_n(res, 4 * G, out);
+    for (int i = 0; i < 4 * G; ++i) out[i] = static_cast<std::uint8_t>(255 - res[i]);
   };
   if (g == 8)
     run(std::integral_constant<int, 8>());

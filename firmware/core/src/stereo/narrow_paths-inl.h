@@ -36,23 +36,30 @@ inline constexpr bool kHasNarrow = true;
 inline constexpr bool kHasNarrow = false;
 #endif
 
+// The sweep keeps path values as headroom h = 255 - L (0 = +inf): a byte
+// shuffle returns 0 for an index with its top bit set, so a lane read from
+// outside its predecessor's window comes out +inf with no mask; minima
+// become maxima and saturating additions saturating subtractions.
+//
 // Per-byte tables of the four groups (4 G bytes), indexed by the byte's
-// position p: its group p / G, its lane p % G, where its group starts in
-// its 128-bit block, and for r = 1, 2, 4, 8 the lane r further on, cyclic
-// within the group (the rotations that reduce a group to its minimum).
+// position p: its group p / G, its lane p % G, what turns a lane index
+// into a shuffle index (NarrowRead), and for r = 1, 2, 4, 8 the lane r
+// further on, cyclic within the group (the rotations that reduce a group
+// to its maximum).
 template <int G>
 struct NarrowTables {
   alignas(64) std::uint8_t group[4 * G];
   alignas(64) std::uint8_t lane[4 * G];
-  alignas(64) std::uint8_t base[4 * G];
+  alignas(64) std::uint8_t flip[4 * G];
   alignas(64) std::uint8_t rot[4][4 * G];
   alignas(64) std::uint8_t last[4 * G];  // 0xFF on the horizontal path's group (3)
-  constexpr NarrowTables() : group{}, lane{}, base{}, rot{}, last{} {
+  constexpr NarrowTables() : group{}, lane{}, flip{}, rot{}, last{} {
     for (int p = 0; p < 4 * G; ++p) {
+      const int base = p % 16 - p % G;  // where the byte's group starts in its 128-bit block
       group[p] = static_cast<std::uint8_t>(p / G);
       lane[p] = static_cast<std::uint8_t>(p % G);
-      base[p] = static_cast<std::uint8_t>(p % 16 - p % G);
-      for (int i = 0; i < 4; ++i) rot[i][p] = static_cast<std::uint8_t>(base[p] + (p % G + (1 << i)) % G);
+      flip[p] = static_cast<std::uint8_t>(base ^ ((16 - G) & 15));
+      for (int i = 0; i < 4; ++i) rot[i][p] = static_cast<std::uint8_t>(base + (p % G + (1 << i)) % G);
       last[p] = p / G == 3 ? 0xFF : 0;
     }
   }
@@ -70,41 +77,45 @@ HWY_INLINE hn::Vec<DN> SpreadBytes(DN d, std::size_t v, std::uint32_t four) {
   return hn::TableLookupBytes(hn::BitCast(d, hn::Set(d32, four)), hn::Load(d, kNarrowTables<G>.group + v * hn::Lanes(d)));
 }
 
-// Lane idx of each group of raw (idx as int8; `base`: where each byte's
-// group starts in its block), +inf (255) where idx < 0 or idx >= G. (A
-// function, not a lambda: SVE vectors cannot be captured.)
+// Lane idx of each group of raw (idx as int8), 0 (+inf) where idx < 0 or
+// idx >= G. Adding 128 - G with unsigned saturation sets the top bit of
+// exactly the indices outside [0, G) and puts an inside one at lane
+// idx + 16 - G of its block; `flip` moves it to the group's own lanes, and
+// the mask keeps a shuffle index below 16 (as every target reads it) or
+// with its top bit set. (A function, not a lambda: SVE vectors cannot be
+// captured.)
 template <int G>
-HWY_INLINE hn::Vec<DN> NarrowRead(DN d, hn::Vec<DN> raw, hn::Vec<hn::RebindToSigned<DN>> idx, hn::Vec<DN> base) {
-  const auto g = hn::Set(d, static_cast<std::uint8_t>(G));
-  const auto u = hn::BitCast(d, idx);
-  const auto outside = hn::VecFromMask(d, hn::Eq(hn::Min(u, g), g));
-  return hn::Or(hn::TableLookupBytesOr0(raw, hn::Or(hn::Add(u, base), outside)), outside);
+HWY_INLINE hn::Vec<DN> NarrowRead(DN d, hn::Vec<DN> raw, hn::Vec<hn::RebindToSigned<DN>> idx, hn::Vec<DN> flip) {
+  auto u = hn::SaturatedAdd(hn::BitCast(d, idx), hn::Set(d, static_cast<std::uint8_t>(128 - G)));
+  if constexpr (G != 16) u = hn::Xor(u, flip);
+  return hn::TableLookupBytesOr0(raw, hn::And(u, hn::Set(d, 0x8F)));
 }
 
-// Vector v of one pixel's step. `raw`: the four groups' predecessor values
-// (as stored: a group's G values, 255 = +inf), `shifts`/`p2s`: four bytes
-// each (see SpreadBytes), `cost`: the pixel's G costs repeated in every
-// group (255 = outside). Returns the groups' new values.
+// Vector v of one pixel's step, in headroom. `raw`: the four groups'
+// predecessor values (as stored: a group's G values, 0 = +inf),
+// `shifts`/`p2s`: four bytes each (see SpreadBytes), `cost`: the pixel's G
+// costs' headroom repeated in every group (0 = outside). Returns the
+// groups' new values.
 template <int G>
 HWY_INLINE hn::Vec<DN> NarrowStep(DN d, std::size_t v, hn::Vec<DN> raw, std::uint32_t shifts, std::uint32_t p2s,
                                   hn::Vec<DN> vp1, hn::Vec<DN> cost) {
   const hn::RebindToSigned<DN> di;
   const std::size_t at = v * hn::Lanes(d);
   const NarrowTables<G>& t = kNarrowTables<G>;
-  // minq of each group, in all its lanes
+  // 255 - minq of each group, in all its lanes
   auto m = raw;
-  for (int i = 0; (1 << i) < G; ++i) m = hn::Min(m, hn::TableLookupBytes(m, hn::Load(d, t.rot[i] + at)));
+  for (int i = 0; (1 << i) < G; ++i) m = hn::Max(m, hn::TableLookupBytes(m, hn::Load(d, t.rot[i] + at)));
   // lane k of a group reads its predecessor's lane k + shift (+-1): outside
   // [0, G) that is +inf, for any shift
   const auto k_plus_s = hn::SaturatedAdd(hn::BitCast(di, hn::Load(d, t.lane + at)), hn::BitCast(di, SpreadBytes<G>(d, v, shifts)));
-  const auto base = hn::Load(d, t.base + at);
+  const auto flip = hn::Load(d, t.flip + at);
   const auto one = hn::Set(di, 1);
-  const auto same = NarrowRead<G>(d, raw, k_plus_s, base);
-  const auto lower = hn::SaturatedAdd(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), base), vp1);
-  const auto upper = hn::SaturatedAdd(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), base), vp1);
-  const auto jump = hn::SaturatedAdd(m, SpreadBytes<G>(d, v, p2s));
-  const auto best = hn::Min(hn::Min(same, lower), hn::Min(upper, jump));
-  return hn::SaturatedAdd(cost, hn::Sub(best, m));  // best >= m: no wrap
+  const auto same = NarrowRead<G>(d, raw, k_plus_s, flip);
+  const auto lower = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), flip), vp1);
+  const auto upper = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), flip), vp1);
+  const auto jump = hn::SaturatedSub(m, SpreadBytes<G>(d, v, p2s));
+  const auto best = hn::Max(hn::Max(same, lower), hn::Max(upper, jump));
+  return hn::SaturatedSub(cost, hn::Sub(m, best));  // best <= m: no wrap
 }
 
 // The pixel's G costs in every group of a vector.
@@ -121,8 +132,8 @@ HWY_INLINE hn::Vec<DN> RepeatCost(DN d, const std::uint8_t* cost) {
   }
 }
 
-// sum[k] = the four groups' lane k added in 16 bits, from the step's
-// values stored at `l` (4 G bytes).
+// sum[k] = the four groups' lane k added in 16 bits (4 x 255 minus their
+// headroom), from the step's values stored at `l` (4 G bytes).
 template <int G>
 HWY_INLINE void NarrowSum(const std::uint8_t* l, std::uint16_t* sum) {
   const hn::CappedTag<std::uint16_t, G> d16;
@@ -130,12 +141,12 @@ HWY_INLINE void NarrowSum(const std::uint8_t* l, std::uint16_t* sum) {
   for (std::size_t k = 0; k < static_cast<std::size_t>(G); k += hn::Lanes(d16)) {
     auto s = hn::PromoteTo(d16, hn::LoadU(d8, l + k));
     for (int j = 1; j < 4; ++j) s = hn::Add(s, hn::PromoteTo(d16, hn::LoadU(d8, l + j * G + k)));
-    hn::StoreU(s, d16, sum + k);
+    hn::StoreU(hn::Sub(hn::Set(d16, 4 * 255), s), d16, sum + k);
   }
 }
 
-// One pixel's step of the four paths, stored to `out` (4 G bytes) and
-// summed into `sum` (G lanes): the groups' predecessors at `pred` (aligned),
+// One pixel's step of the four paths, in headroom (see NarrowTables),
+// stored to `out` (4 G bytes) and summed into `sum` (G lanes, path values): the groups' predecessors at `pred` (aligned),
 // except that of the horizontal path (group 3), which is the last vector of
 // the previous pixel's step, `prev_last`; returns this pixel's last vector.
 // (A kernel test passes the same vector it loaded, the sweep the previous
@@ -162,7 +173,7 @@ HWY_INLINE hn::Vec<DN> NarrowPixel(DN d, const std::uint8_t* pred, hn::Vec<DN> p
     const hn::Repartition<std::uint16_t, DN> d16;
     const hn::Half<decltype(d16)> d16h;
     const auto pairs = hn::Add(hn::PromoteTo(d16, hn::LowerHalf(dh, prev_last)), hn::PromoteTo(d16, hn::UpperHalf(dh, prev_last)));
-    hn::StoreU(hn::Add(hn::LowerHalf(d16h, pairs), hn::UpperHalf(d16h, pairs)), d16h, sum);
+    hn::StoreU(hn::Sub(hn::Set(d16h, 4 * 255), hn::Add(hn::LowerHalf(d16h, pairs), hn::UpperHalf(d16h, pairs))), d16h, sum);
   } else {
     NarrowSum<G>(out, sum);
   }

@@ -12,7 +12,9 @@
 //   register;
 // - window shifts are byte shuffles, lanes outside a predecessor's window
 //   read +inf whatever the shift, and minq is the minimum of the loaded
-//   entry: nothing but the entries is stored.
+//   entry: nothing but the entries is stored;
+// - values are kept as headroom 255 - L, so that a shuffle's zero for an
+//   index outside the window is +inf (NarrowTables).
 // Values of 255 stand for every value of 255 and more: where the bound holds,
 // a candidate's path value is at most max cost + P2 and minq + P2 < 255, so
 // such a value never wins a minimum, and a predecessor of all 255 (a window
@@ -42,8 +44,9 @@ using kern::kChunk;
 bool NarrowAvailable() { return kn::kHasNarrow; }
 
 #if HWY_TARGET != HWY_SCALAR
-// Row y's 16-bit costs (kWidth = G lanes a pixel) as bytes, 255 for
-// everything above (kCostOutside, kInf).
+// Row y's 16-bit costs (kWidth = G lanes a pixel) as bytes of headroom
+// (NarrowTables): 255 - cost, 0 for everything from 255 up (kCostOutside,
+// kInf).
 HWY_INLINE void NarrowCosts(const std::uint16_t* cost, std::size_t n, std::uint8_t* out) {
   const hn::ScalableTag<std::int16_t> di16;
   const hn::RebindToUnsigned<decltype(di16)> du16;
@@ -51,8 +54,9 @@ HWY_INLINE void NarrowCosts(const std::uint16_t* cost, std::size_t n, std::uint8
   const auto cap = hn::Set(du16, 255);
   const std::size_t N = hn::Lanes(di16);
   std::size_t i = 0;
-  for (; i + N <= n; i += N) hn::StoreU(hn::DemoteTo(du8, hn::BitCast(di16, hn::Min(hn::LoadU(du16, cost + i), cap))), du8, out + i);
-  for (; i < n; ++i) out[i] = static_cast<std::uint8_t>(std::min<int>(cost[i], 255));
+  for (; i + N <= n; i += N)
+    hn::StoreU(hn::Not(hn::DemoteTo(du8, hn::BitCast(di16, hn::Min(hn::LoadU(du16, cost + i), cap)))), du8, out + i);
+  for (; i < n; ++i) out[i] = static_cast<std::uint8_t>(255 - std::min<int>(cost[i], 255));
 }
 
 template <int G>
@@ -71,7 +75,7 @@ void NarrowRows(const SweepContext& c, int dir) {
   // +inf, since they are never written.
   const std::size_t buf_len = kSlot * (static_cast<std::size_t>(W) + 2);
   auto bufs = hwy::AllocateAligned<std::uint8_t>(2 * buf_len);
-  std::memset(bufs.get(), 0xFF, 2 * buf_len);
+  std::memset(bufs.get(), 0, 2 * buf_len);  // headroom 0: +inf
   alignas(64) std::uint8_t step[kSlot];
   SelectScratch scratch(W, G);
   std::vector<std::uint32_t> shifts(static_cast<std::size_t>(W)), p2s(static_cast<std::size_t>(W));
@@ -94,7 +98,7 @@ void NarrowRows(const SweepContext& c, int dir) {
     const std::int16_t* lo_prev = has_prev_row ? win.lo.data() + win.index(0, y - dir) : lo_row;
     std::uint8_t* cur = bufs.get() + static_cast<std::size_t>(parity) * buf_len + kSlot;
     const std::uint8_t* prv = bufs.get() + static_cast<std::size_t>(parity ^ 1) * buf_len + kSlot;
-    auto lprev = hn::Set(d, 0xFF);  // the horizontal path starts at x0
+    auto lprev = hn::Zero(d);  // +inf: the horizontal path starts at x0
     std::uint16_t* const vrow = c.volume + row0;
     kn::StepInputs(kern::StepRow{lo_row, lo_prev, img, img_prev, W, dir, has_prev_row}, p2_table, c.p2_formula,
                    shifts.data(), p2s.data());
