@@ -198,10 +198,27 @@ void Terms(const float* il, const float* ir, int w, const float* d, const std::u
   terms_scalar(il, ir, w, x, w, d, use, rj, jj, jjd);
 }
 
+// The window and row sums add their terms one after the other (a fixed
+// order, for the bits), a chain of dependent additions per vector: four
+// vectors at a time keep four chains in flight.
 void WindowSum(const float* in, int w, int r, float* out) {
   const DF df;
   const int N = static_cast<int>(hn::Lanes(df));
   int x = 0;
+  for (; x + 4 * N <= w; x += 4 * N) {
+    auto s0 = hn::LoadU(df, in + x), s1 = hn::LoadU(df, in + x + N);
+    auto s2 = hn::LoadU(df, in + x + 2 * N), s3 = hn::LoadU(df, in + x + 3 * N);
+    for (int k = 1; k <= 2 * r; ++k) {
+      s0 = hn::Add(s0, hn::LoadU(df, in + x + k));
+      s1 = hn::Add(s1, hn::LoadU(df, in + x + N + k));
+      s2 = hn::Add(s2, hn::LoadU(df, in + x + 2 * N + k));
+      s3 = hn::Add(s3, hn::LoadU(df, in + x + 3 * N + k));
+    }
+    hn::StoreU(s0, df, out + x);
+    hn::StoreU(s1, df, out + x + N);
+    hn::StoreU(s2, df, out + x + 2 * N);
+    hn::StoreU(s3, df, out + x + 3 * N);
+  }
   for (; x + N <= w; x += N) {
     auto s = hn::LoadU(df, in + x);
     for (int k = 1; k <= 2 * r; ++k) s = hn::Add(s, hn::LoadU(df, in + x + k));
@@ -214,6 +231,21 @@ void SumRows(const float* const* rows, int n, int w, float* out) {
   const DF df;
   const int N = static_cast<int>(hn::Lanes(df));
   int x = 0;
+  for (; x + 4 * N <= w; x += 4 * N) {  // four chains in flight (see WindowSum)
+    auto s0 = hn::LoadU(df, rows[0] + x), s1 = hn::LoadU(df, rows[0] + x + N);
+    auto s2 = hn::LoadU(df, rows[0] + x + 2 * N), s3 = hn::LoadU(df, rows[0] + x + 3 * N);
+    for (int k = 1; k < n; ++k) {
+      const float* row = rows[k] + x;
+      s0 = hn::Add(s0, hn::LoadU(df, row));
+      s1 = hn::Add(s1, hn::LoadU(df, row + N));
+      s2 = hn::Add(s2, hn::LoadU(df, row + 2 * N));
+      s3 = hn::Add(s3, hn::LoadU(df, row + 3 * N));
+    }
+    hn::StoreU(s0, df, out + x);
+    hn::StoreU(s1, df, out + x + N);
+    hn::StoreU(s2, df, out + x + 2 * N);
+    hn::StoreU(s3, df, out + x + 3 * N);
+  }
   for (; x + N <= w; x += N) {
     auto s = hn::LoadU(df, rows[0] + x);
     for (int k = 1; k < n; ++k) s = hn::Add(s, hn::LoadU(df, rows[k] + x));
