@@ -53,7 +53,7 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
                              static_cast<std::uint32_t>(p2[2]) << 16 | static_cast<std::uint32_t>(p2[3]) << 24;
     // the horizontal path's predecessor from memory too: the last vector
     const std::size_t last = 4 * G - hn::Lanes(d);
-    (void)NarrowPixel<G>(d, in, hn::Load(d, in + last), PackShifts(shift), p4, hn::Set(d, p1), c, res, sum);
+    (void)NarrowPixel<G>(d, in, hn::Load(d, in + last), pack_shifts(shift), p4, hn::Set(d, p1), c, res, sum);
     for (int i = 0; i < 4 * G; ++i) out[i] = static_cast<std::uint8_t>(255 - res[i]);
   };
   if (g == 8)

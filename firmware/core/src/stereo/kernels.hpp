@@ -99,6 +99,15 @@ void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, cons
 // p2s[x] = p2_by_step[img[x] - img of that predecessor] (the matcher's
 // table, indexed -255..255; narrow sweeps have P2 < 255). On a sweep's
 // first row, lo_prev = lo and img_prev = img.
+// The shifts of four predecessors as step_inputs packs them: a byte each,
+// saturated to int8.
+inline std::uint32_t pack_shifts(const int* s) {
+  std::uint32_t r = 0;
+  for (int j = 0; j < 4; ++j)
+    r |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(std::clamp(s[j], -128, 127))))
+         << (8 * j);
+  return r;
+}
 struct StepRow {
   const std::int16_t* lo;
   const std::int16_t* lo_prev;

@@ -133,16 +133,16 @@ P2Formula p2_formula(int p1, int p2, bool adaptive, int gradient, const std::uin
 
 void step_inputs_pixel(const StepRow& r, const std::uint16_t* p2_by_step, int x, std::uint32_t* shifts,
                        std::uint32_t* p2s) {
-  std::uint32_t sh = 0, p2 = 0;
+  int shift[4];
+  std::uint32_t p2 = 0;
   for (int j = 0; j < 4; ++j) {
     const bool row_above = j < 3;
     const int q = std::clamp(row_above ? x - 1 + j : x - r.dir, 0, r.width - 1);
-    const int s = std::clamp(r.lo[x] - (row_above ? r.lo_prev[q] : r.lo[q]), -128, 127);
-    sh |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(s))) << (8 * j);
+    shift[j] = r.lo[x] - (row_above ? r.lo_prev[q] : r.lo[q]);
     const int g = int{r.img[x]} - int{row_above ? r.img_prev[q] : r.img[q]};
     p2 |= static_cast<std::uint32_t>(p2_by_step[g]) << (8 * j);
   }
-  shifts[x] = sh;
+  shifts[x] = pack_shifts(shift);
   p2s[x] = p2;
 }
 

@@ -237,15 +237,6 @@ HWY_INLINE void StepInputs(const StepRow& r, const std::uint16_t* p2_by_step, co
   for (; x < W; ++x) step_inputs_pixel(r, p2_by_step, x, shifts, p2s);
 }
 
-// The shifts of four predecessors as bytes, each saturated to int8 (a
-// shift of G + 1 or more reads +inf on every lane already).
-HWY_INLINE std::uint32_t PackShifts(const int* s) {
-  std::uint32_t r = 0;
-  for (int j = 0; j < 4; ++j)
-    r |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(static_cast<std::int8_t>(std::clamp(s[j], -128, 127)))) << (8 * j);
-  return r;
-}
-
 }  // namespace sw::core::kern::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 

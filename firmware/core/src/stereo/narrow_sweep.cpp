@@ -104,8 +104,9 @@ void NarrowRows(const SweepContext& c, int dir) {
                    shifts.data(), p2s.data());
     for (int x = x0; x != x1; x += dir) {
       PrefetchVolume<G>(vrow, x, dir, W, first);
-      lprev = kn::NarrowPixel<G>(d, prv + kSlot * static_cast<std::size_t>(x), lprev, shifts[static_cast<std::size_t>(x)], p2s[static_cast<std::size_t>(x)], vp1,
-                                 cost8.get() + static_cast<std::size_t>(x) * G, step, sum_row + static_cast<std::size_t>(x) * G);
+      const auto xs = static_cast<std::size_t>(x);
+      lprev = kn::NarrowPixel<G>(d, prv + kSlot * xs, lprev, shifts[xs], p2s[xs], vp1, cost8.get() + xs * G, step,
+                                 sum_row + xs * G);
       // group j is read by pixel x + 1 - j of the next row
       for (int j = 0; j < 3; ++j)
         std::memcpy(cur + kSlot * static_cast<std::size_t>(x + 1 - j) + static_cast<std::size_t>(j) * G, step + j * G, G);

@@ -16,10 +16,9 @@
 
 #include <hwy/highway.h>
 
+#include "stereo/decide.hpp"
 #include "stereo/kernels-inl.h"
 #include "stereo/sgm_internal.hpp"
-#include "stereo/decide.hpp"
-#include "stereo/subpixel.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace sw::core::detail::HWY_NAMESPACE {
@@ -120,6 +119,7 @@ HWY_INLINE void RowCosts(const SweepContext& c, int y, std::vector<std::uint32_t
 
 // A selecting thread's scratch rows: the integer winners and the reversed
 // right-view minima (padded past the image by a window).
+//
 // At full resolution (windows of 8 lanes) the right-view minima are kept
 // in kBanks banks, pixel x writing bank x % kBanks: a pixel's
 // read-modify-write of a window overlapping the previous pixel's by all but
@@ -142,7 +142,6 @@ struct SelectScratch {
         best_r(kBanks * len),
         disp_r(best_r.size()) {}
 };
-
 
 // Winners of row y from its complete sums in the volume, the right-view
 // winners from the same sums, and the left-right check. kWidth (a slot
