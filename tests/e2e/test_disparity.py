@@ -62,11 +62,11 @@ def test_aarch64_output_is_bit_identical_to_x86_64(daemon, aarch64_cmd, scene, t
     assert (tmp_path / "x86.pfm").read_bytes() == (tmp_path / "arm.pfm").read_bytes()
 
 
-def _plane_errors(daemon, tmp_path, field, w=400, h=240):
+def _plane_errors(daemon, tmp_path, field, w=400, h=240, *extra):
     left, right, gt = render_pair(w, h, field, seed=21, noise_sigma=1.0, gain_right=1.03)
     cv2.imwrite(str(tmp_path / "l.png"), left)
     cv2.imwrite(str(tmp_path / "r.png"), right)
-    run([str(daemon)], tmp_path / "l.png", tmp_path / "r.png", tmp_path / "d.pfm", 63)
+    run([str(daemon)], tmp_path / "l.png", tmp_path / "r.png", tmp_path / "d.pfm", 63, *extra)
     disp = read_pfm(tmp_path / "d.pfm")
     valid = np.isfinite(disp)
     valid[:, : int(gt.max()) + 8] = False  # the strip the right camera does not see
@@ -84,6 +84,15 @@ def test_no_pixel_locking_on_fractional_planes(daemon, tmp_path, frac):
 def test_slanted_plane_rms(daemon, tmp_path):
     e = _plane_errors(daemon, tmp_path, plane(20.0, gx=24.0 / 400))
     assert np.sqrt((e**2).mean()) < 0.2
+
+
+@pytest.mark.parametrize("levels", ["2", "3"])
+def test_a_plane_at_the_top_of_the_range_is_found(daemon, tmp_path, levels):
+    # The coarsest level searches max_disp / 2^l rounded down (62.6 at 1/2
+    # is 31.3, at 1/4 15.65, past its last disparity, 15): the finer levels'
+    # windows must still reach the plane.
+    e = _plane_errors(daemon, tmp_path, plane(62.6), 480, 240, "--levels", levels)
+    assert (np.abs(e) < 0.5).mean() > 0.99, f"{(np.abs(e) >= 0.5).mean():.3%} off by 0.5 px or more"
 
 
 @pytest.mark.parametrize("case,code", [("missing", 10), ("sizes", 12), ("range", 13)])

@@ -68,8 +68,8 @@ TEST(Matcher, ResultDoesNotDependOnThreadCount) {
 }
 
 // The slot sweep (levels whose windows are all 16, 32 or 48 wide) and the
-// general sweep compute the same sums, so the same maps: cones (its
-// coarsest level, range 0..32, through three-chunk slots, the fine one
+// general sweep compute the same sums, so the same maps: cones to 79 (its
+// coarsest level, range 0..39, through three-chunk slots, the fine one
 // through one-chunk slots) and tsukuba as one level of range 0..15 (one
 // chunk) and 0..31 (two), with 8 and 4 paths and both census windows.
 TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
@@ -79,7 +79,7 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
     int max_disp;
     double coarsest_width;  // lanes of the coarsest level's windows
   };
-  for (const Case& k : {Case{"cones", 63, 48.0}, Case{"tsukuba", 15, 16.0}, Case{"tsukuba", 31, 32.0}}) {
+  for (const Case& k : {Case{"cones", 79, 48.0}, Case{"tsukuba", 15, 16.0}, Case{"tsukuba", 31, 32.0}}) {
     const Pair c = load(k.scene);
     for (int paths : {8, 4})
       for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {

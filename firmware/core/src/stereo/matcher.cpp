@@ -69,7 +69,12 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
   for (int l = levels - 1; l >= 0; --l) {
     const int W = L[static_cast<std::size_t>(l)]->width(), H = L[static_cast<std::size_t>(l)]->height();
     const int lo = p.min_disp >> l;
-    const int hi = (p.max_disp + (1 << l) - 1) >> l;
+    // The coarsest level of several stops at max_disp / 2^l rounded down:
+    // its estimates only place the next level's windows, whose margin of
+    // two reaches the rest, and 0..255 at 1/8 is then 32 disparities (one
+    // 32-lane slot) instead of 33 (48 lanes).
+    const bool coarsest = l == levels - 1 && l > 0;
+    const int hi = coarsest ? std::max(lo + 1, p.max_disp >> l) : (p.max_disp + (1 << l) - 1) >> l;
     t0 = Clock::now();
     const DisparityWindows win = l == levels - 1 ? full_range_windows(W, H, lo, hi, &ex)
                                                  : windows_from_coarse(coarse, W, H, lo, hi, level_windows(p, l), &ex);

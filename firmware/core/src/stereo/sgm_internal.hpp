@@ -149,8 +149,9 @@ inline bool all_lanes_valid(int min_disp, int max_disp, int x, int lo, int w) {
 
 // The slot layout of a level: its windows' common width in lanes if that
 // is one of the slot sweep's (8, 16, 32 or 48), else 0. 8 is every finer
-// level's with the default WindowParams; 48 the coarsest level's usual
-// width: a range of 0..255 scaled by 1/8 is 0..32, 33 disparities.
+// level's with the default WindowParams; 32 or 48 the coarsest level's
+// usual widths: a range of 0..255 scaled by 1/8 is 0..31 (matcher.cpp),
+// 0..383 is 0..47.
 inline constexpr int kSlotWidths[] = {8, 16, 32, 48};
 inline int slot_width(const DisparityWindows& win) {
   for (const int w : kSlotWidths)

@@ -1,7 +1,7 @@
 // Semi-global aggregation for a level whose windows are all 8, 16, 32 or
 // 48 lanes wide: every finer level with the default WindowParams (8), and a
 // coarsest level whose whole range fits 48 disparities (0..255 at 1/8 is
-// 0..32: 33). It computes exactly what the
+// 0..31, 32; a range of 0..383 takes 48). It computes exactly what the
 // general sweep of sgm.cpp computes (tests/unit/test_matcher.cpp holds the
 // two together bit for bit); only the bookkeeping differs. Every path
 // entry has a fixed slot in its row buffer with +inf on both sides, written

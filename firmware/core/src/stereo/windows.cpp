@@ -128,8 +128,8 @@ DisparityWindows full_range_windows(int width, int height, int min_disp, int max
   DisparityWindows w = sized(width, height, min_disp, max_disp);
   const std::size_t n = w.lo.size();
   w.lo.assign(n, static_cast<std::int16_t>(min_disp));
-  // whole 16-lane vectors: the coarsest level's 33 disparities (0..255 at
-  // 1/8) take 48 lanes, one of the slot sweep's widths
+  // whole 16-lane vectors: the coarsest level's 32 disparities (0..255 at
+  // 1/8, matcher.cpp) take 32 lanes, 33 to 48 take 48, slot sweep widths
   w.units.assign(n, static_cast<std::uint8_t>(2 * ((windows_rows::units_for(max_disp - min_disp + 1) + 1) / 2)));
   finish_offsets(w, ex);
   return w;
