@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #undef HWY_TARGET_INCLUDE
@@ -148,35 +149,52 @@ void Terms(const float* il, const float* ir, int w, const float* d, const std::u
   const auto imax = hn::Set(di, w - 2 < 0 ? 0 : w - 2);
   const auto m05 = hn::Set(df, -0.5f), p05 = hn::Set(df, 0.5f), p15 = hn::Set(df, 1.5f);
   const auto p25 = hn::Set(df, 2.5f), two = hn::Set(df, 2.0f), three = hn::Set(df, 3.0f);
+  // Two passes over the row's whole vectors. Where each lane samples, and
+  // whether its vector's taps are contiguous, is a chain of some twenty
+  // cycles through a reduction across lanes, and the taps' loads wait for
+  // it: in one pass, the cubic behind them filled the scheduler and the
+  // loop ran at a vector per ~50 cycles. The first pass keeps t and i in rj
+  // and jj and in jjd the vector's least i - lane where its taps are
+  // contiguous, else kGather; the second reads them back before it writes
+  // the terms over them.
+  constexpr std::int32_t kGather = std::numeric_limits<std::int32_t>::min();
+  const int xv = w - w % N;
   auto xs = hn::ConvertTo(df, hn::Iota(di, 0));
   const auto step = hn::Set(df, static_cast<float>(N));
-  int x = 0;
-  for (; x + N <= w; x += N, xs = hn::Add(xs, step)) {
-    const auto dv = hn::LoadU(df, d + x);
-    const auto u = ClampLikeStd(hn::Sub(xs, dv), hn::Zero(df), hi);
+  for (int x = 0; x < xv; x += N, xs = hn::Add(xs, step)) {
+    const auto u = ClampLikeStd(hn::Sub(xs, hn::LoadU(df, d + x)), hn::Zero(df), hi);
     const auto i = hn::Min(hn::ConvertTo(di, u), imax);
-    const auto t = hn::Sub(u, hn::ConvertTo(df, i));
+    hn::StoreU(hn::Sub(u, hn::ConvertTo(df, i)), df, rj + x);
+    hn::StoreU(hn::BitCast(df, i), df, jj + x);
     // The four taps of each lane. A smooth disparity moves i by one per
     // lane, give or take one step: i - lane takes one value mn or two, mn
     // and mn + 1, and contiguous loads (blended by lane) read what the
     // gathers would; gathers cost more (measured in docs/disparity.md). The
     // rows' replicated pixels cover the loads' reach (i - 2 .. i + 3).
     const auto rel = hn::Sub(i, hn::Iota(di, 0));
-    const int mn = hn::GetLane(hn::MinOfLanes(di, rel)), mx = hn::GetLane(hn::MaxOfLanes(di, rel));
-    const float* base = ir + mn - 1;
+    const std::int32_t mn = hn::GetLane(hn::MinOfLanes(di, rel)), mx = hn::GetLane(hn::MaxOfLanes(di, rel));
+    const std::int32_t at = mx <= mn + 1 ? mn : kGather;
+    std::memcpy(jjd + x, &at, sizeof at);
+  }
+  for (int x = 0; x < xv; x += N) {
+    std::int32_t mn;
+    std::memcpy(&mn, jjd + x, sizeof mn);
+    const auto t = hn::LoadU(df, rj + x);
+    const auto i = hn::BitCast(di, hn::LoadU(df, jj + x));
     hn::Vec<DF> q0, q1, q2, q3;
-    if (mx <= mn + 1) {
+    if (mn != kGather) {
+      const float* base = ir + mn - 1;
       q0 = hn::LoadU(df, base);
       q1 = hn::LoadU(df, base + 1);
       q2 = hn::LoadU(df, base + 2);
       q3 = hn::LoadU(df, base + 3);
-      if (mx > mn) {  // the lanes at mn + 1 read one further
-        const auto up = hn::RebindMask(df, hn::Eq(rel, hn::Set(di, mx)));
-        q0 = hn::IfThenElse(up, q1, q0);
-        q1 = hn::IfThenElse(up, q2, q1);
-        q2 = hn::IfThenElse(up, q3, q2);
-        q3 = hn::IfThenElse(up, hn::LoadU(df, base + 4), q3);
-      }
+      // the lanes at mn + 1 read one further (none where all are at mn:
+      // blending always is cheaper than a branch the data decides)
+      const auto up = hn::RebindMask(df, hn::Gt(hn::Sub(i, hn::Iota(di, 0)), hn::Set(di, mn)));
+      q0 = hn::IfThenElse(up, q1, q0);
+      q1 = hn::IfThenElse(up, q2, q1);
+      q2 = hn::IfThenElse(up, q3, q2);
+      q3 = hn::IfThenElse(up, hn::LoadU(df, base + 4), q3);
     } else {
       q0 = hn::GatherIndex(df, ir - 1, i);
       q1 = hn::GatherIndex(df, ir, i);
@@ -193,9 +211,9 @@ void Terms(const float* il, const float* ir, int w, const float* d, const std::u
     const auto vjj = hn::Mul(slope, slope);
     hn::StoreU(hn::IfThenElseZero(m, hn::Mul(res, slope)), df, rj + x);
     hn::StoreU(hn::IfThenElseZero(m, vjj), df, jj + x);
-    hn::StoreU(hn::IfThenElseZero(m, hn::Mul(vjj, dv)), df, jjd + x);
+    hn::StoreU(hn::IfThenElseZero(m, hn::Mul(vjj, hn::LoadU(df, d + x))), df, jjd + x);
   }
-  terms_scalar(il, ir, w, x, w, d, use, rj, jj, jjd);
+  terms_scalar(il, ir, w, xv, w, d, use, rj, jj, jjd);
 }
 
 // The window and row sums add their terms one after the other (a fixed
