@@ -12,6 +12,10 @@
 
 #include "../../firmware/core/src/stereo/refine_rows.hpp"
 #include "each_target.hpp"
+#include "sw/core/image/png_io.hpp"
+#include "sw/core/stereo/matcher.hpp"
+#include "sw/core/stereo/refine.hpp"
+#include "thread_pool.hpp"
 
 namespace sw::core::refine_rows {
 namespace {
@@ -196,6 +200,47 @@ TEST(Refine, EdgesAndSmoothingMatchScalar) {
       ASSERT_EQ(m.sum_sq, moments_want.sum_sq);
     });
   }
+}
+
+// The iterations run as one pipeline down each band of rows, and a band
+// reads the K r rows past its ends from copies of the map as it was: the
+// result must not depend on how many bands there are, even where a band is
+// shorter than those K r rows (22 rows in up to 5 bands, K r up to 9).
+TEST(Refine, PipelinedIterationsDoNotDependOnTheBands) {
+  const std::string dir = std::string(SW_TEST_DATA) + "/middlebury/cones/";
+  const Gray8 full_l = read_png_gray(dir + "left.png"), full_r = read_png_gray(dir + "right.png");
+  constexpr int kRows = 22, kTop = 150;
+  Gray8 l(full_l.width(), kRows), r(full_r.width(), kRows);
+  for (int y = 0; y < kRows; ++y) {
+    std::copy_n(full_l.row(kTop + y), l.width(), l.row(y));
+    std::copy_n(full_r.row(kTop + y), r.width(), r.row(y));
+  }
+  MatcherParams p;
+  p.max_disp = 63;
+  p.refine = false;
+  SerialExecutor serial;
+  const Disparity start = match(l, r, p, serial).disp;
+  auto refined = [&](int radius, int iterations, Executor& ex) {
+    Disparity d(start.width(), start.height());
+    for (int y = 0; y < start.height(); ++y) std::copy_n(start.row(y), start.width(), d.row(y));
+    refine_subpixel(l, r, d, radius, iterations, ex);
+    return d;
+  };
+  for (const int radius : {1, 3})
+    for (const int iterations : {1, 2, 3}) {
+      const Disparity want = refined(radius, iterations, serial);
+      int moved = 0;
+      for (int y = 0; y < kRows; ++y)
+        for (int x = 0; x < start.width(); ++x) moved += want.at(x, y) != start.at(x, y) ? 1 : 0;
+      EXPECT_GT(moved, start.width() * kRows / 10) << "radius " << radius << ", " << iterations << " iterations";
+      for (const int threads : {2, 3, 5}) {
+        app::ThreadPool pool(threads);
+        const Disparity got = refined(radius, iterations, pool);
+        for (int y = 0; y < kRows; ++y)
+          ASSERT_EQ(std::memcmp(got.row(y), want.row(y), sizeof(float) * static_cast<std::size_t>(start.width())), 0)
+              << "row " << y << ", radius " << radius << ", " << iterations << " iterations, " << threads << " threads";
+      }
+    }
 }
 
 }  // namespace

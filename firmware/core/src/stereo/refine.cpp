@@ -114,96 +114,117 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   });
   lap("images");
   const std::size_t n = static_cast<std::size_t>(W) * H;
-  UninitVector<float> start(n);  // both written in full, row by row, below
   // Pixels next to a disparity edge take part neither as a voter nor as a
   // refined value: a window across an edge would blend two surfaces.
-  UninitVector<std::uint8_t> use(n);
+  UninitVector<std::uint8_t> use(n);  // written in full, row by row, below
   parallel_ranges(ex, H, ex.concurrency(), [&](int ya, int yb) {
-    for (int y = ya; y < yb; ++y) {
-      const float* d = disp.row(y);
-      const float* up = disp.row(std::max(0, y - 1));
-      const float* dn = disp.row(std::min(H - 1, y + 1));
-      std::copy_n(d, W, start.data() + static_cast<std::size_t>(y) * W);
-      refine_rows::edges(up, d, dn, W, kEdgeStep, use.data() + static_cast<std::size_t>(y) * W);
-    }
+    for (int y = ya; y < yb; ++y)
+      refine_rows::edges(disp.row(std::max(0, y - 1)), disp.row(y), disp.row(std::min(H - 1, y + 1)), W, kEdgeStep,
+                         use.data() + static_cast<std::size_t>(y) * W);
   });
-
   lap("edges");
+  if (iterations < 1) return;
   // Each voter j linearises its residual at its own disparity d_j:
   // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum of
   // squares: d = (sum J^2 d_j - sum J r_j) / sum J^2.
   //
-  // An iteration updates the map in place, and still every window sees only
-  // the previous iteration's values: a row's terms read that row alone, and
-  // a band updates row y only after the terms of rows up to y + r, so the
-  // rows it reads later are not yet written. Only the r rows past each end
-  // of a band belong to the neighbouring band, which may update them before
-  // this band reads them: they are read from copies taken before the
-  // iteration. (A second image-sized map, the earlier way, was faulted in
-  // afresh every frame: ~1.3 ms at 1.6 MP.)
-  const int r = radius, span = 2 * radius + 1;
+  // The iterations run as one pipeline down each band of rows: a row of
+  // iteration k's map is made as soon as the window sums of the rows up to
+  // r below it are complete, and goes straight into iteration k + 1, so the
+  // images, the edge mask and the map are read from memory once for all
+  // iterations (a pass per iteration streamed them from memory each time).
+  // Iteration k's rows are kept in a ring of 2r + 2 until iteration k + 1
+  // has used them; the last iteration writes the map in place. The map it
+  // overwrites is the start (the clamp's centre) and the first iteration's
+  // input: row y is written after every iteration has read it, as the
+  // iterations trail each other by r rows. A band works on the rows of K r
+  // past each of its ends too (iteration k makes (K - k) r rows more each
+  // side, for the next one's windows); those belong to the neighbouring
+  // band, which may overwrite them: they are read from copies taken before.
+  const int r = radius, span = 2 * radius + 1, K = iterations, reach = K * radius;
   const int parts = std::max(1, std::min(ex.concurrency(), H));
   std::vector<int> band_start(static_cast<std::size_t>(parts) + 1);  // band i: rows band_start[i] .. [i + 1] - 1
   for (int i = 0; i <= parts; ++i)
     band_start[static_cast<std::size_t>(i)] = static_cast<int>(static_cast<long long>(H) * i / parts);
-  // boundary i (between bands i - 1 and i): rows band_start[i] - r .. + r - 1
-  std::vector<float> halo(static_cast<std::size_t>(parts) * static_cast<std::size_t>(2 * r) * static_cast<std::size_t>(W));
+  // boundary i (between bands i - 1 and i): rows band_start[i] - reach .. + reach - 1
+  const auto Ws = static_cast<std::size_t>(W);
+  std::vector<float> halo(static_cast<std::size_t>(parts) * static_cast<std::size_t>(2 * reach) * Ws);
   auto halo_row = [&](int boundary, int y) {
-    const int k = y - (band_start[static_cast<std::size_t>(boundary)] - r);
-    return halo.data() + (static_cast<std::size_t>(boundary) * static_cast<std::size_t>(2 * r) + static_cast<std::size_t>(k)) *
-                             static_cast<std::size_t>(W);
+    const int k = y - (band_start[static_cast<std::size_t>(boundary)] - reach);
+    return halo.data() + (static_cast<std::size_t>(boundary) * static_cast<std::size_t>(2 * reach) + static_cast<std::size_t>(k)) * Ws;
   };
-  for (int it = 0; it < iterations; ++it) {
-    for (int i = 1; i < parts; ++i)
-      for (int y = std::max(0, band_start[static_cast<std::size_t>(i)] - r);
-           y < std::min(H, band_start[static_cast<std::size_t>(i)] + r); ++y)
-        std::copy_n(disp.row(y), W, halo_row(i, y));
-    ex.run(parts, [&](int band) {
-      const int y0 = band_start[static_cast<std::size_t>(band)], y1 = band_start[static_cast<std::size_t>(band) + 1];
-      // the previous iteration's row yy: its own rows in place, the others' from the copies
-      auto before = [&](int yy) -> const float* {
-        if (yy < y0) return halo_row(band, yy);
-        if (yy >= y1) return halo_row(band + 1, yy);
-        return disp.row(yy);
-      };
-      const std::size_t Wp = static_cast<std::size_t>(W + 2 * r);
-      Terms raw(Wp);                                     // one row, r zeros each side
-      std::vector<Terms> ring(static_cast<std::size_t>(span), Terms(static_cast<std::size_t>(W)));
-      Terms acc(static_cast<std::size_t>(W));
-      std::vector<const float*> rows_rj(static_cast<std::size_t>(span)), rows_jj(rows_rj.size()), rows_jjd(rows_rj.size());
-      const int first = std::max(0, y0 - r), last = std::min(H - 1, y1 - 1 + r);
-      for (int yy = first; yy <= last; ++yy) {
-        // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
-        refine_rows::terms(il.row(yy), ir.row(yy), W, before(yy), use.data() + static_cast<std::size_t>(yy) * W,
-                           raw.rj.data() + r, raw.jj.data() + r, raw.jjd.data() + r);
-        Terms& h = ring[static_cast<std::size_t>(yy % span)];
-        refine_rows::window_sum(raw.rj.data(), W, r, h.rj.data());
-        refine_rows::window_sum(raw.jj.data(), W, r, h.jj.data());
-        refine_rows::window_sum(raw.jjd.data(), W, r, h.jjd.data());
-        const int y = yy - r;  // the row whose window is now complete
-        if (y < y0 && yy != last) continue;
-        for (int yo = std::max(y, y0); yo <= (yy == last ? y1 - 1 : y); ++yo) {
-          // rows yo-r .. yo+r inside the image, top to bottom
-          const int a = std::max(0, yo - r), b = std::min(H - 1, yo + r);
-          for (int k = a; k <= b; ++k) {
-            const Terms& t = ring[static_cast<std::size_t>(k % span)];
-            rows_rj[k - a] = t.rj.data();
-            rows_jj[k - a] = t.jj.data();
-            rows_jjd[k - a] = t.jjd.data();
-          }
-          refine_rows::sum_rows(rows_rj.data(), b - a + 1, W, acc.rj.data());
-          refine_rows::sum_rows(rows_jj.data(), b - a + 1, W, acc.jj.data());
-          refine_rows::sum_rows(rows_jjd.data(), b - a + 1, W, acc.jjd.data());
-          // in place: each value is read before it is written
-          refine_rows::update_row({disp.row(yo), use.data() + static_cast<std::size_t>(yo) * W,
-                                   start.data() + static_cast<std::size_t>(yo) * W, acc.rj.data(), acc.jj.data(),
-                                   acc.jjd.data(), kMinHessian, kMaxStep, disp.row(yo)},
-                                  W);
+  for (int i = 1; i < parts; ++i)
+    for (int y = std::max(0, band_start[static_cast<std::size_t>(i)] - reach);
+         y < std::min(H, band_start[static_cast<std::size_t>(i)] + reach); ++y)
+      std::copy_n(disp.row(y), W, halo_row(i, y));
+
+  ex.run(parts, [&](int band) {
+    const int y0 = band_start[static_cast<std::size_t>(band)], y1 = band_start[static_cast<std::size_t>(band) + 1];
+    // the map as it was before the iterations: the band's own rows in place
+    // (not yet overwritten when read), the others' from the copies
+    auto before = [&](int yy) -> const float* {
+      if (yy < y0) return halo_row(band, yy);
+      if (yy >= y1) return halo_row(band + 1, yy);
+      return disp.row(yy);
+    };
+    auto use_row = [&](int yy) { return use.data() + static_cast<std::size_t>(yy) * Ws; };
+    struct Stage {
+      int lo, hi;                // the rows it makes
+      Terms raw, acc;            // one row's terms (r zeros each side), one row's window sums
+      std::vector<Terms> ring;   // the horizontal sums of the last 2r + 1 rows
+      std::vector<float> made;   // its rows, a ring of 2r + 2 (not for the last stage)
+      std::vector<const float*> rows_rj, rows_jj, rows_jjd;
+    };
+    std::vector<Stage> stages;
+    stages.reserve(static_cast<std::size_t>(K));
+    for (int k = 0; k < K; ++k) {
+      const int extra = (K - 1 - k) * r;
+      stages.push_back({std::max(0, y0 - extra), std::min(H, y1 + extra), Terms(static_cast<std::size_t>(W + 2 * r)),
+                        Terms(Ws), std::vector<Terms>(static_cast<std::size_t>(span), Terms(Ws)),
+                        std::vector<float>(k + 1 < K ? static_cast<std::size_t>(span + 1) * Ws : 0),
+                        std::vector<const float*>(static_cast<std::size_t>(span)),
+                        std::vector<const float*>(static_cast<std::size_t>(span)),
+                        std::vector<const float*>(static_cast<std::size_t>(span))});
+    }
+    auto made_row = [&](int k, int y) { return stages[static_cast<std::size_t>(k)].made.data() + static_cast<std::size_t>(y % (span + 1)) * Ws; };
+    // Row yy of iteration k's input, d: its terms, and every row of
+    // iteration k whose window is then complete, passed on.
+    auto push = [&](auto& self, int k, int yy, const float* d) -> void {
+      Stage& s = stages[static_cast<std::size_t>(k)];
+      // residual IL(x) - IR(x - d); d(res)/d(d) = IR'(x - d)
+      refine_rows::terms(il.row(yy), ir.row(yy), W, d, use_row(yy), s.raw.rj.data() + r, s.raw.jj.data() + r,
+                         s.raw.jjd.data() + r);
+      Terms& h = s.ring[static_cast<std::size_t>(yy % span)];
+      refine_rows::window_sum(s.raw.rj.data(), W, r, h.rj.data());
+      refine_rows::window_sum(s.raw.jj.data(), W, r, h.jj.data());
+      refine_rows::window_sum(s.raw.jjd.data(), W, r, h.jjd.data());
+      const int last = std::min(H - 1, s.hi - 1 + r);
+      const int y = yy - r;  // the row whose window is now complete
+      if (y < s.lo && yy != last) return;
+      for (int yo = std::max(y, s.lo); yo <= (yy == last ? s.hi - 1 : y); ++yo) {
+        // rows yo-r .. yo+r inside the image, top to bottom
+        const int a = std::max(0, yo - r), b = std::min(H - 1, yo + r);
+        for (int q = a; q <= b; ++q) {
+          const Terms& t = s.ring[static_cast<std::size_t>(q % span)];
+          s.rows_rj[static_cast<std::size_t>(q - a)] = t.rj.data();
+          s.rows_jj[static_cast<std::size_t>(q - a)] = t.jj.data();
+          s.rows_jjd[static_cast<std::size_t>(q - a)] = t.jjd.data();
         }
+        refine_rows::sum_rows(s.rows_rj.data(), b - a + 1, W, s.acc.rj.data());
+        refine_rows::sum_rows(s.rows_jj.data(), b - a + 1, W, s.acc.jj.data());
+        refine_rows::sum_rows(s.rows_jjd.data(), b - a + 1, W, s.acc.jjd.data());
+        const float* din = k == 0 ? before(yo) : made_row(k - 1, yo);
+        float* dout = k + 1 == K ? disp.row(yo) : made_row(k, yo);
+        // the last iteration in place: each value is read before it is written
+        refine_rows::update_row({din, use_row(yo), before(yo), s.acc.rj.data(), s.acc.jj.data(), s.acc.jjd.data(),
+                                 kMinHessian, kMaxStep, dout},
+                                W);
+        if (k + 1 < K) self(self, k + 1, yo, dout);
       }
-    });
-    lap("iteration" + std::to_string(it + 1));
-  }
+    };
+    for (int yy = std::max(0, stages[0].lo - r); yy <= std::min(H - 1, stages[0].hi - 1 + r); ++yy) push(push, 0, yy, before(yy));
+  });
+  lap("iterations");
 }
 
 }  // namespace sw::core
