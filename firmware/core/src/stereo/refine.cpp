@@ -113,16 +113,6 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
     f = prepared(k == 0 ? left : right);
   });
   lap("images");
-  const std::size_t n = static_cast<std::size_t>(W) * H;
-  // Pixels next to a disparity edge take part neither as a voter nor as a
-  // refined value: a window across an edge would blend two surfaces.
-  UninitVector<std::uint8_t> use(n);  // written in full, row by row, below
-  parallel_ranges(ex, H, ex.concurrency(), [&](int ya, int yb) {
-    for (int y = ya; y < yb; ++y)
-      refine_rows::edges(disp.row(std::max(0, y - 1)), disp.row(y), disp.row(std::min(H - 1, y + 1)), W, kEdgeStep,
-                         use.data() + static_cast<std::size_t>(y) * W);
-  });
-  lap("edges");
   if (iterations < 1) return;
   // Each voter j linearises its residual at its own disparity d_j:
   // r_j(d) ~ r_j + J_j (d - d_j). The window's common d minimises the sum of
@@ -140,8 +130,14 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
   // iterations trail each other by r rows. A band works on the rows of K r
   // past each of its ends too (iteration k makes (K - k) r rows more each
   // side, for the next one's windows); those belong to the neighbouring
-  // band, which may overwrite them: they are read from copies taken before.
-  const int r = radius, span = 2 * radius + 1, K = iterations, reach = K * radius;
+  // band, which may overwrite them: they are read from copies taken before
+  // (with one row more, for the edge mask of the last).
+  //
+  // Pixels next to a disparity edge take part neither as a voter nor as a
+  // refined value: a window across an edge would blend two surfaces. The
+  // mask of a row is made from the map as it was when the first iteration
+  // takes the row in, and kept in a ring until the last has made it.
+  const int r = radius, span = 2 * radius + 1, K = iterations, reach = K * radius + 1;
   const int parts = std::max(1, std::min(ex.concurrency(), H));
   std::vector<int> band_start(static_cast<std::size_t>(parts) + 1);  // band i: rows band_start[i] .. [i + 1] - 1
   for (int i = 0; i <= parts; ++i)
@@ -167,7 +163,9 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
       if (yy >= y1) return halo_row(band + 1, yy);
       return disp.row(yy);
     };
-    auto use_row = [&](int yy) { return use.data() + static_cast<std::size_t>(yy) * Ws; };
+    const int use_rows = K * r + 2;
+    std::vector<std::uint8_t> use(static_cast<std::size_t>(use_rows) * Ws);
+    auto use_row = [&](int yy) { return use.data() + static_cast<std::size_t>(yy % use_rows) * Ws; };
     struct Stage {
       int lo, hi;                // the rows it makes
       Terms raw, acc;            // one row's terms (r zeros each side), one row's window sums
@@ -222,7 +220,10 @@ void refine_subpixel(const Gray8& left, const Gray8& right, Disparity& disp, int
         if (k + 1 < K) self(self, k + 1, yo, dout);
       }
     };
-    for (int yy = std::max(0, stages[0].lo - r); yy <= std::min(H - 1, stages[0].hi - 1 + r); ++yy) push(push, 0, yy, before(yy));
+    for (int yy = std::max(0, stages[0].lo - r); yy <= std::min(H - 1, stages[0].hi - 1 + r); ++yy) {
+      refine_rows::edges(before(std::max(0, yy - 1)), before(yy), before(std::min(H - 1, yy + 1)), W, kEdgeStep, use_row(yy));
+      push(push, 0, yy, before(yy));
+    }
   });
   lap("iterations");
 }
