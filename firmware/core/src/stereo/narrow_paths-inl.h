@@ -42,23 +42,23 @@ inline constexpr bool kHasNarrow = false;
 // become maxima and saturating additions saturating subtractions.
 //
 // Per-byte tables of the four groups (4 G bytes), indexed by the byte's
-// position p: its group p / G, its lane p % G, what turns a lane index
-// into a shuffle index (NarrowRead), and for r = 1, 2, 4, 8 the lane r
-// further on, cyclic within the group (the rotations that reduce a group
+// position p: its group p / G, its lane p % G, the mask that turns a lane
+// index into a shuffle index (NarrowRead), and for r = 1, 2, 4, 8 the lane
+// r further on, cyclic within the group (the rotations that reduce a group
 // to its maximum).
 template <int G>
 struct NarrowTables {
   alignas(64) std::uint8_t group[4 * G];
   alignas(64) std::uint8_t lane[4 * G];
-  alignas(64) std::uint8_t flip[4 * G];
+  alignas(64) std::uint8_t index_mask[4 * G];
   alignas(64) std::uint8_t rot[4][4 * G];
   alignas(64) std::uint8_t last[4 * G];  // 0xFF on the horizontal path's group (3)
-  constexpr NarrowTables() : group{}, lane{}, flip{}, rot{}, last{} {
+  constexpr NarrowTables() : group{}, lane{}, index_mask{}, rot{}, last{} {
     for (int p = 0; p < 4 * G; ++p) {
       const int base = p % 16 - p % G;  // where the byte's group starts in its 128-bit block
       group[p] = static_cast<std::uint8_t>(p / G);
       lane[p] = static_cast<std::uint8_t>(p % G);
-      flip[p] = static_cast<std::uint8_t>(base ^ ((16 - G) & 15));
+      index_mask[p] = static_cast<std::uint8_t>(0x80 | (base + G - 1));
       for (int i = 0; i < 4; ++i) rot[i][p] = static_cast<std::uint8_t>(base + (p % G + (1 << i)) % G);
       last[p] = p / G == 3 ? 0xFF : 0;
     }
@@ -79,16 +79,16 @@ HWY_INLINE hn::Vec<DN> SpreadBytes(DN d, std::size_t v, std::uint32_t four) {
 
 // Lane idx of each group of raw (idx as int8), 0 (+inf) where idx < 0 or
 // idx >= G. Adding 128 - G with unsigned saturation sets the top bit of
-// exactly the indices outside [0, G) and puts an inside one at lane
-// idx + 16 - G of its block; `flip` moves it to the group's own lanes, and
-// the mask keeps a shuffle index below 16 (as every target reads it) or
-// with its top bit set. (A function, not a lambda: SVE vectors cannot be
-// captured.)
+// exactly the indices outside [0, G) and makes an inside one 128 - G + idx,
+// whose low bits are idx + 16 - G: the mask of a group that starts at byte
+// b of its block, 0x80 | (b + G - 1), keeps the top bit and turns those
+// low bits into b + idx (for G = 8: 0x87 keeps idx, 0x8F gives 8 + idx), a
+// shuffle index below 16 (as every target reads it) or one with its top
+// bit set. (A function, not a lambda: SVE vectors cannot be captured.)
 template <int G>
-HWY_INLINE hn::Vec<DN> NarrowRead(DN d, hn::Vec<DN> raw, hn::Vec<hn::RebindToSigned<DN>> idx, hn::Vec<DN> flip) {
-  auto u = hn::SaturatedAdd(hn::BitCast(d, idx), hn::Set(d, static_cast<std::uint8_t>(128 - G)));
-  if constexpr (G != 16) u = hn::Xor(u, flip);
-  return hn::TableLookupBytesOr0(raw, hn::And(u, hn::Set(d, 0x8F)));
+HWY_INLINE hn::Vec<DN> NarrowRead(DN d, hn::Vec<DN> raw, hn::Vec<hn::RebindToSigned<DN>> idx, hn::Vec<DN> index_mask) {
+  const auto u = hn::SaturatedAdd(hn::BitCast(d, idx), hn::Set(d, static_cast<std::uint8_t>(128 - G)));
+  return hn::TableLookupBytesOr0(raw, hn::And(u, index_mask));
 }
 
 // Vector v of one pixel's step, in headroom. `raw`: the four groups'
@@ -108,11 +108,11 @@ HWY_INLINE hn::Vec<DN> NarrowStep(DN d, std::size_t v, hn::Vec<DN> raw, std::uin
   // lane k of a group reads its predecessor's lane k + shift (+-1): outside
   // [0, G) that is +inf, for any shift
   const auto k_plus_s = hn::SaturatedAdd(hn::BitCast(di, hn::Load(d, t.lane + at)), hn::BitCast(di, SpreadBytes<G>(d, v, shifts)));
-  const auto flip = hn::Load(d, t.flip + at);
+  const auto index_mask = hn::Load(d, t.index_mask + at);
   const auto one = hn::Set(di, 1);
-  const auto same = NarrowRead<G>(d, raw, k_plus_s, flip);
-  const auto lower = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), flip), vp1);
-  const auto upper = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), flip), vp1);
+  const auto same = NarrowRead<G>(d, raw, k_plus_s, index_mask);
+  const auto lower = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), index_mask), vp1);
+  const auto upper = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), index_mask), vp1);
   const auto jump = hn::SaturatedSub(m, SpreadBytes<G>(d, v, p2s));
   const auto best = hn::Max(hn::Max(same, lower), hn::Max(upper, jump));
   return hn::SaturatedSub(cost, hn::Sub(m, best));  // best <= m: no wrap
