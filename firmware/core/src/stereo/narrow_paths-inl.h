@@ -166,17 +166,25 @@ HWY_INLINE hn::Vec<DN> NarrowPixel(DN d, const std::uint8_t* pred, hn::Vec<DN> p
     if (v == V - 1) prev_last = l;
     hn::Store(l, d, out + v * N);
   }
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
   if constexpr (G == 8 && hn::MaxLanes(DN()) == 32) {
-    // All four groups of 8 in the one vector: widened by halves and added
-    // in registers (the loads of NarrowSum wait for the store).
-    const hn::Half<DN> dh;
+    // All four groups of 8 in the one vector (groups 0 and 1 in the low
+    // 128-bit block, 2 and 3 in the high one), added in registers (the
+    // loads of NarrowSum wait for the store): a shuffle puts lane k of the
+    // block's two groups side by side, PMADDUBSW adds each such pair into
+    // 16 bits, and the blocks' halves add the other pair (5 operations;
+    // widening both halves first took 7).
+    alignas(32) static constexpr std::uint8_t kPairs[32] = {0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15,
+                                                            0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15};
     const hn::Repartition<std::uint16_t, DN> d16;
     const hn::Half<decltype(d16)> d16h;
-    const auto pairs = hn::Add(hn::PromoteTo(d16, hn::LowerHalf(dh, prev_last)), hn::PromoteTo(d16, hn::UpperHalf(dh, prev_last)));
+    const auto side_by_side = hn::TableLookupBytes(prev_last, hn::Load(d, kPairs));
+    const hn::Vec<decltype(d16)> pairs{_mm256_maddubs_epi16(side_by_side.raw, _mm256_set1_epi8(1))};
     hn::StoreU(hn::Sub(hn::Set(d16h, 4 * 255), hn::Add(hn::LowerHalf(d16h, pairs), hn::UpperHalf(d16h, pairs))), d16h, sum);
-  } else {
-    NarrowSum<G>(out, sum);
+    return prev_last;
   }
+#endif
+  NarrowSum<G>(out, sum);
   return prev_last;
 }
 #endif
