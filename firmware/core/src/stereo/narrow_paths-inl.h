@@ -111,8 +111,11 @@ HWY_INLINE hn::Vec<DN> NarrowStep(DN d, std::size_t v, hn::Vec<DN> raw, std::uin
   const auto index_mask = hn::Load(d, t.index_mask + at);
   const auto one = hn::Set(di, 1);
   const auto same = NarrowRead<G>(d, raw, k_plus_s, index_mask);
-  const auto lower = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedSub(k_plus_s, one), index_mask), vp1);
-  const auto upper = hn::SaturatedSub(NarrowRead<G>(d, raw, hn::SaturatedAdd(k_plus_s, one), index_mask), vp1);
+  // P1 taken off before the shuffles, once for both neighbours (a lane read
+  // from outside the window is 0 either way)
+  const auto raw_p1 = hn::SaturatedSub(raw, vp1);
+  const auto lower = NarrowRead<G>(d, raw_p1, hn::SaturatedSub(k_plus_s, one), index_mask);
+  const auto upper = NarrowRead<G>(d, raw_p1, hn::SaturatedAdd(k_plus_s, one), index_mask);
   const auto jump = hn::SaturatedSub(m, SpreadBytes<G>(d, v, p2s));
   const auto best = hn::Max(hn::Max(same, lower), hn::Max(upper, jump));
   return hn::SaturatedSub(cost, hn::Sub(m, best));  // best <= m: no wrap
