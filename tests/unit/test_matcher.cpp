@@ -146,6 +146,30 @@ TEST(Matcher, NarrowSweepGivesTheSlotSweepsBits) {
   EXPECT_FALSE(narrow_paths_apply(s, w8));
 }
 
+// The narrow sweep's second visitor of a row reads the costs the first
+// stored: the same bits as each sweep computing its own, whichever sweep
+// runs first (serially forward then backward, or the reverse: every second
+// visit reads stored costs) and with the two meeting on two threads (where
+// a row's costs may not be ready yet).
+TEST(Matcher, SharedCostsGiveTheSameBits) {
+  app::ThreadPool pool(2);
+  SerialExecutor serial;
+  ReversedSerialExecutor reversed;
+  for (const char* scene : {"cones", "tsukuba"})
+    for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
+      const Pair c = load(scene);
+      MatcherParams p = cones_params();
+      p.max_disp = std::string(scene) == "cones" ? 63 : 15;
+      p.sgm.census = cw;
+      p.sgm.shared_costs = false;
+      const MatchResult own = match(c.l, c.r, p, pool);
+      p.sgm.shared_costs = true;
+      EXPECT_TRUE(same_bits(match(c.l, c.r, p, serial).disp, own.disp)) << scene << " serial";
+      EXPECT_TRUE(same_bits(match(c.l, c.r, p, reversed).disp, own.disp)) << scene << " tasks last first";
+      EXPECT_TRUE(same_bits(match(c.l, c.r, p, pool).disp, own.disp)) << scene << " 2 threads";
+    }
+}
+
 // A workspace kept between calls (as the box keeps one) changes nothing:
 // teddy cropped, then cones (a larger volume: the buffer must grow), then
 // the crop again (a smaller volume in the larger buffer), each the bits of

@@ -89,8 +89,18 @@ void NarrowRows(const SweepContext& c, int dir) {
     const std::size_t row0 = win.index(0, y) * G;
     const bool first = (*c.claimed)[static_cast<std::size_t>(y)].exchange(1, std::memory_order_acq_rel) == 0;
     std::uint16_t* sum_row = first ? c.volume + row0 : sums.data();
-    RowCosts(c, y, rrev0, rrev1, cost.data());
-    NarrowCosts(cost.data(), row_len, cost8.get());
+    // the costs: the other sweep's where it has stored them, else this
+    // one's (stored for the other where it is first)
+    const bool share = c.costs != nullptr;
+    std::atomic<std::uint8_t>* ready = share ? &(*c.costs_ready)[static_cast<std::size_t>(y)] : nullptr;
+    const std::uint8_t* row_cost = share ? c.costs + row0 : cost8.get();
+    if (!share || first || ready->load(std::memory_order_acquire) == 0) {
+      std::uint8_t* dst = share && first ? c.costs + row0 : cost8.get();
+      RowCosts(c, y, rrev0, rrev1, cost.data());
+      NarrowCosts(cost.data(), row_len, dst);
+      if (share && first) ready->store(1, std::memory_order_release);
+      row_cost = dst;
+    }
     const std::int16_t* lo_row = win.lo.data() + win.index(0, y);
     const std::uint8_t* img = c.left->row(y);
     const bool has_prev_row = y != y0;
@@ -105,7 +115,7 @@ void NarrowRows(const SweepContext& c, int dir) {
     for (int x = x0; x != x1; x += dir) {
       PrefetchVolume<G>(vrow, x, dir, W, first);
       const auto xs = static_cast<std::size_t>(x);
-      lprev = kn::NarrowPixel<G>(d, prv + kSlot * xs, lprev, shifts[xs], p2s[xs], vp1, cost8.get() + xs * G, step,
+      lprev = kn::NarrowPixel<G>(d, prv + kSlot * xs, lprev, shifts[xs], p2s[xs], vp1, row_cost + xs * G, step,
                                  sum_row + xs * G);
       // group j is read by pixel x + 1 - j of the next row
       for (int j = 0; j < 3; ++j)

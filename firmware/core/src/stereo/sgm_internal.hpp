@@ -130,6 +130,13 @@ struct SweepContext {
   Disparity* out;
   // The table as a formula, for the narrow sweep's vectors (P2Formula).
   kern::P2Formula p2_formula;
+  // The narrow sweep's costs (SgmParams::shared_costs; else null), in
+  // headroom bytes laid out like the volume: the first sweep to reach a
+  // row stores them, the second reads them once costs_ready is set (a
+  // second that arrives before that, where the sweeps meet, computes its
+  // own).
+  std::uint8_t* costs = nullptr;
+  std::vector<std::atomic<std::uint8_t>>* costs_ready = nullptr;
 };
 
 // Lanes [begin, end) of pixel (x, window lo, width w) that are real

@@ -36,6 +36,11 @@ struct SgmParams {
   // resolution (docs/disparity.md); false keeps
   // 16 bits (the tests compare the two).
   bool narrow_paths = true;
+  // In 8 bits, the first sweep to reach a row keeps its matching costs for
+  // the second (a cost volume of a byte a lane: 12.7 MB at 1.6 MP): the
+  // same bits, the costs computed once instead of twice; false makes each
+  // sweep compute its own (the tests compare the two).
+  bool shared_costs = true;
 };
 
 // Throws Error(kInvalidArgument) with the reason when a parameter is out of
@@ -49,7 +54,8 @@ using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milli
 // Memory a matcher keeps between calls (grow-only), so that a box matching
 // every few seconds does not fault in a fresh cost volume each time.
 struct SgmWorkspace {
-  LargeBuffer<std::uint16_t> volume;
+  LargeBuffer<std::uint16_t> volume;  // the path sums
+  LargeBuffer<std::uint8_t> costs;    // the narrow sweep's shared costs (SgmParams::shared_costs)
 };
 
 // Whether sgm_match keeps this level's path values in 8 bits: narrow_paths
