@@ -158,7 +158,9 @@ void Terms(const float* il, const float* ir, int w, const float* d, const std::u
   // contiguous, else kGather; the second reads them back before it writes
   // the terms over them.
   constexpr std::int32_t kGather = std::numeric_limits<std::int32_t>::min();
-  const int xv = w - w % N;
+  // (A row of one pixel has i = 0 and replicated pixels to 2 only, short
+  // of the blend's load at i + 3: the scalar twin takes it.)
+  const int xv = w < 2 ? 0 : w - w % N;
   auto xs = hn::ConvertTo(df, hn::Iota(di, 0));
   const auto step = hn::Set(df, static_cast<float>(N));
   for (int x = 0; x < xv; x += N, xs = hn::Add(xs, step)) {
