@@ -91,14 +91,15 @@ void NarrowRows(const SweepContext& c, int dir) {
     std::uint16_t* sum_row = first ? c.volume + row0 : sums.data();
     // the costs: the other sweep's where it has stored them, else this
     // one's (stored for the other where it is first)
-    const bool share = c.costs != nullptr;
-    std::atomic<std::uint8_t>* ready = share ? &(*c.costs_ready)[static_cast<std::size_t>(y)] : nullptr;
-    const std::uint8_t* row_cost = share ? c.costs + row0 : cost8.get();
-    if (!share || first || ready->load(std::memory_order_acquire) == 0) {
-      std::uint8_t* dst = share && first ? c.costs + row0 : cost8.get();
+    std::atomic<std::uint8_t>* ready = c.costs != nullptr ? &(*c.costs_ready)[static_cast<std::size_t>(y)] : nullptr;
+    const std::uint8_t* row_cost;
+    if (ready != nullptr && !first && ready->load(std::memory_order_acquire) != 0) {
+      row_cost = c.costs + row0;
+    } else {
+      std::uint8_t* dst = ready != nullptr && first ? c.costs + row0 : cost8.get();
       RowCosts(c, y, rrev0, rrev1, cost.data());
       NarrowCosts(cost.data(), row_len, dst);
-      if (share && first) ready->store(1, std::memory_order_release);
+      if (ready != nullptr && first) ready->store(1, std::memory_order_release);
       row_cost = dst;
     }
     const std::int16_t* lo_row = win.lo.data() + win.index(0, y);

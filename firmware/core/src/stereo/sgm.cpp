@@ -188,16 +188,16 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.claimed = &claimed;
   c.stored = &stored;
   c.out = &disp;
+  const bool slots = p.slot_sweep && detail::slot_width(win) > 0;
+  const bool narrow = narrow_paths_apply(p, win);
   std::vector<std::atomic<std::uint8_t>> costs_ready(static_cast<std::size_t>(win.height));
-  if (p.shared_costs && narrow_paths_apply(p, win)) {
+  if (p.shared_costs && narrow) {
     if (ws.costs.size() < win.total() + kern::kChunk) ws.costs = LargeBuffer<std::uint8_t>(win.total() + kern::kChunk);
     c.costs = ws.costs.data();
     c.costs_ready = &costs_ready;
   }
   detail::SelectQueue queue(win.height);
   c.queue = &queue;
-  const bool slots = p.slot_sweep && detail::slot_width(win) > 0;
-  const bool narrow = narrow_paths_apply(p, win);
   ex.run(std::max(2, ex.concurrency()), [&](int k) {
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);
