@@ -8,6 +8,8 @@ add_library(sw_core STATIC
   src/measure/plane_fit.cpp
   src/measure/survey.cpp
   src/measure/volume.cpp
+  src/measure/volume_stages.cpp
+  src/measure/measurable.cpp
   src/image/png_io.cpp
   src/simd/targets.cpp
   src/stereo/census.cpp

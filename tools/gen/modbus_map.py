@@ -44,6 +44,9 @@ def cpp(m):
     for f in m["faults"]:
         lines.append(f"inline constexpr std::uint16_t kFault_{f['name']} = {f['code']};  // {f['desc']}")
     lines.append("")
+    for b in m["inconsistency_bits"]:
+        lines.append(f"inline constexpr std::uint16_t kInconsistent_{b['name']} = 1u << {b['bit']};  // {b['desc']}")
+    lines.append("")
     for k, v in m["holding_registers"][0]["values"].items():
         name = {"1": "trigger", "2": "take_tare", "3": "clear_faults"}[k]
         lines.append(f"inline constexpr std::uint16_t kCommand_{name} = {k};  // {v}")
@@ -71,6 +74,8 @@ def python(m):
     out += [f"    {b['name']!r}: {b['bit']}," for b in m["status_bits"]]
     out += ["}", "FAULTS = {"]
     out += [f"    {f['code']}: {f['name']!r}," for f in m["faults"]]
+    out += ["}", "INCONSISTENCY_BITS = {"]
+    out += [f"    {b['name']!r}: {b['bit']}," for b in m["inconsistency_bits"]]
     out += ["}", "COMMANDS = {'trigger': 1, 'take_tare': 2, 'clear_faults': 3}",
             f"TEST_FLOAT = {next(r['value'] for r in ir if r['name'] == 'test_float')}", ""]
     return "\n".join(out)
@@ -94,6 +99,10 @@ def docs(m):
     out += [f"| {b['bit']} | `{b['name']}` | {b['desc']} |" for b in m["status_bits"]]
     out += ["", "## Fault codes (`fault_code`)", "", "| code | name | meaning |", "| --- | --- | --- |"]
     out += [f"| {f['code']} | `{f['name']}` | {f['desc']} |" for f in m["faults"]]
+    out += ["", "## Inconsistency bits (`inconsistency`)", "",
+            "A measurement that fails one of these gates is published with its figures, the `inconsistent` status bit",
+            "and fault code, and without the `valid` bit.", "", "| bit | name | meaning |", "| --- | --- | --- |"]
+    out += [f"| {b['bit']} | `{b['name']}` | {b['desc']} |" for b in m["inconsistency_bits"]]
     out += ["", "## Exceptions", "", "| code | name | when |", "| --- | --- | --- |"]
     out += [f"| {e['code']} | {e['name']} | {e['when']} |" for e in m["exceptions"]]
     return "\n".join(out) + "\n"

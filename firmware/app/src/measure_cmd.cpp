@@ -35,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   std::string scene, material, save_debug;
   double density = -1;
+  double expect_height = 0;
   bool json = false;
   bool fresh_tare = false;
   int threads = 2;
@@ -80,6 +81,14 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
   cv::findContours(reg, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   cv::drawContours(colour, contours, -1, cv::Scalar(0, 0, 255), 2);
   write_bgr_png((dir / "height.png").string(), colour);
+  // where the box can measure (grey), the region (white), its outline on the unmeasured area (red)
+  cv::Mat meas(H, W, CV_8UC3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::uint8_t v = m.region.at(x, y) ? 255 : m.measurable.at(x, y) ? 110 : 0;
+      meas.at<cv::Vec3b>(y, x) = cv::Vec3b(v, v, v);
+    }
+  write_bgr_png((dir / "measurable.png").string(), meas);
   core::write_pfm((dir / "disparity_load.pfm").string(), d);
 }
 
@@ -102,7 +111,9 @@ int run(const Options& o) {
   auto t0 = Clock::now();
   const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
   ThreadPool pool(o.threads);
-  Measurer measurer(calib, pool);
+  MeasurerSettings settings;
+  settings.measure.expected_camera_height_m = o.expect_height;
+  Measurer measurer(calib, pool, settings);
   timing["rectify_maps"] = ms(t0);
 
   // The tare: its stored map when what made it is unchanged, else matched
@@ -166,7 +177,12 @@ int run(const Options& o) {
   nlohmann::ordered_json j;
   j["volume_m3"] = m.volume_m3;
   j["volume_prism_m3"] = m.volume_prism_m3;
+  j["volume_u_m3"] = m.volume_u_m3;
   j["mass_kg"] = mass.mass_kg;
+  j["mass_u_kg"] = m.volume_u_m3 * material.density_kg_m3;
+  j["valid"] = m.valid();
+  j["inconsistent"] = core::reason_names(m.inconsistent);
+  j["validity"] = m.validity;
   j["material"] = material.name;
   j["density_kg_m3"] = material.density_kg_m3;
   j["max_height_m"] = m.max_height_m;
@@ -176,7 +192,20 @@ int run(const Options& o) {
   j["filled_fraction"] = m.filled_fraction;
   j["camera_height_m"] = m.camera_height_m;
   j["tilt_deg"] = m.tilt_deg;
+  j["camera_height_reference"] = m.reference;
+  j["measurable_fraction"] = m.measurable_fraction;
+  j["unmeasured_area_m2"] = m.unmeasured_area_m2;
+  j["noise_floor"] = {{"offset_px", m.noise.offset_px}, {"sigma_px", m.noise.sigma_px},
+                      {"sigma_raw_px", m.noise.sigma_raw_px}, {"empty_fraction", m.noise.empty_fraction},
+                      {"below_fraction", m.noise.below_fraction}};
+  j["skirt"] = {{"rings", m.skirt.rings}, {"last_mean_px", m.skirt.last_mean_px}, {"decay_rings", m.skirt.decay_rings}};
+  {
+    nlohmann::ordered_json u;
+    for (const auto& [k, v] : m.uncertainty.components) u[k] = v;
+    j["uncertainty_m3"] = u;  // standard uncertainties by component; volume_u_m3 is 2 x their root sum of squares
+  }
   j["region_px"] = m.region_px;
+  j["false_match_px"] = m.false_match_px;
   j["region_touches_border"] = m.region_touches_border;
   j["threshold_m"] = {m.threshold_low_m, m.threshold_high_m};
   j["disparity_range"] = {mp.min_disp, mp.max_disp};
@@ -201,6 +230,9 @@ void add_measure_command(CLI::App& app, int& exit_code) {
   c->add_flag("--json", o->json, "one JSON object");
   c->add_option("--save-debug", o->save_debug, "write rectified images and disparity maps to DIR");
   c->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
+  c->add_option("--expect-camera-height", o->expect_height,
+                "declared mount height above the reference, m: a fit that disagrees by more than 2 % is flagged")
+      ->check(CLI::Range(0.1, 20.0));
   c->add_flag("--fresh-tare", o->fresh_tare, "match the tare pair even if its stored map is current");
   c->callback([o, &exit_code] {
     try {

@@ -24,6 +24,8 @@ Measurer::Measurer(const core::StereoCalibration& calib, core::Executor& ex, con
     : calib_(calib), set_(s), mp_(s.matcher), meas_(s.measure), ex_(ex) {
   meas_.view_fraction = (s.roi[2] - s.roi[0]) * (s.roi[3] - s.roi[1]);
   rect_ = core::rectify(calib_);
+  meas_.calib_f_rel_u = calib_.f_rect_std_px / rect_.f;
+  meas_.calib_b_rel_u = calib_.baseline_std_m / rect_.baseline;
   ex_.run(2, [&](int k) { (k == 0 ? map_l_ : map_r_) = core::make_remap(calib_, rect_, k); });
   const double fb = rect_.f * rect_.baseline;
   mp_.min_disp = static_cast<int>(std::floor(fb / set_.max_distance_m));
@@ -58,7 +60,10 @@ core::Disparity Measurer::disparity(const core::Gray8& l, const core::Gray8& r, 
   }
   core::MatchResult m = core::match(a, b, mp_, ex_, &ws_);
   m.times.insert(m.times.begin(), {"rectify", t_remap});
-  core::mask_unseen(m.disp, out_l, out_r, set_.border_px);
+  core::mask_unseen(m.disp, out_l, out_r, set_.border_px, mp_.min_disp);
+  cov_.outside_left = std::move(out_l);
+  cov_.outside_right = std::move(out_r);
+  cov_.border_px = set_.border_px;
   mask_outside_roi(m.disp);
   core::Disparity d = std::move(m.disp);
   if (keep) {
@@ -146,7 +151,7 @@ Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const 
   const core::Disparity d = disparity(l, r, &m.rect_left, &m.rect_right, &m.load_match);
   m.times.emplace_back("disparity", ms(t0));
   t0 = Clock::now();
-  m.volume = core::measure_volume(rect_, tare_, d, meas_, &ex_);
+  m.volume = core::measure_volume(rect_, tare_, d, meas_, &ex_, cov_);
   m.times.emplace_back("measure", ms(t0));
   m.material = material;
   m.mass = core::mass_of(m.volume.volume_m3, material, nullptr);

@@ -10,6 +10,7 @@
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/geometry/rectification.hpp"
 #include "sw/core/measure/materials.hpp"
+#include "sw/core/measure/measurable.hpp"
 #include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
@@ -74,6 +75,7 @@ class Measurer {
   core::Executor& ex_;
   core::SgmWorkspace ws_;
   core::Disparity tare_;
+  core::ViewCoverage cov_;  // which rectified pixels show the raw frames (from the last remap)
 };
 
 }  // namespace sw::app

@@ -156,6 +156,10 @@ void ModbusServer::publish(const Published& p) {
   put_u32(ir, mm::kIr_param_set_id, p.param_generation);
   put_u32(ir, mm::kIr_param_checksum, p.param_checksum);
   put_u32(ir, mm::kIr_audit_counter, p.audit_counter);
+  put_f32(ir, mm::kIr_volume_u_m3, p.volume_u_m3);
+  put_f32(ir, mm::kIr_mass_u_kg, p.mass_u_kg);
+  put_u16(ir, mm::kIr_inconsistency, p.inconsistency);
+  put_u32(ir, mm::kIr_count_inconsistent, p.count_inconsistent);
   map_->tab_registers[mm::kHr_material] = p.material_index;
   map_->tab_registers[mm::kHr_density_kg_m3] = p.density_kg_m3;
 }

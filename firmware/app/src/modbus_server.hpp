@@ -28,6 +28,9 @@ struct Published {
   std::uint16_t material_index = 0;
   std::uint32_t param_generation = 0, param_checksum = 0, audit_counter = 0;
   std::uint16_t density_kg_m3 = 0;
+  float volume_u_m3 = 0, mass_u_kg = 0;  // expanded uncertainties (k = 2)
+  std::uint16_t inconsistency = 0;       // gate bits of the last measurement
+  std::uint32_t count_inconsistent = 0;
 };
 
 class ModbusServer {

@@ -64,7 +64,8 @@ MeasurerSettings measurer_settings_of(const ParamSet& p) {
   s.matcher.fill_max_area = p.i("matcher.fill_max_area");
   s.matcher.refine = p.b("matcher.refine");
   s.measure.min_valid_fraction = p.f64("measure.min_valid_fraction");
-  s.measure.min_threshold_m = p.f64("measure.min_threshold_m");
+  s.measure.work_height_fraction = p.f64("measure.work_height_fraction");
+  s.measure.expected_camera_height_m = p.f64("measure.mount_height_m");
   return s;
 }
 

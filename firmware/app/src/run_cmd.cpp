@@ -453,7 +453,8 @@ class Appliance : public ApplianceHooks {
   }
 
   static constexpr std::uint16_t kCycleBits = mm::kStatus_fault | mm::kStatus_camera_timeout | mm::kStatus_sync_skew |
-                                              mm::kStatus_dark_frame | mm::kStatus_frozen_frame | mm::kStatus_low_quality;
+                                              mm::kStatus_dark_frame | mm::kStatus_frozen_frame | mm::kStatus_low_quality |
+                                              mm::kStatus_inconsistent;
 
   void cycle(bool take_tare) {
     const auto t_capture = std::chrono::system_clock::now();
@@ -506,9 +507,21 @@ class Appliance : public ApplianceHooks {
       pub_.level_m = static_cast<float>(m.volume.max_height_m);
       pub_.quality = static_cast<float>(m.volume.valid_fraction);
       pub_.material_index = static_cast<std::uint16_t>(material_);
-      pub_.fault_code = 0;
-      pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | mm::kStatus_valid);
-      good_cycle_ = true;
+      pub_.volume_u_m3 = static_cast<float>(m.volume.volume_u_m3);
+      pub_.mass_u_kg = static_cast<float>(m.volume.volume_u_m3 * material.density_kg_m3);
+      pub_.inconsistency = static_cast<std::uint16_t>(m.volume.inconsistent);
+      if (m.volume.valid()) {
+        pub_.fault_code = 0;
+        pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits & ~mm::kStatus_valid) | mm::kStatus_valid);
+        good_cycle_ = true;
+      } else {  // figures published, never as valid
+        const auto reasons = core::reason_names(m.volume.inconsistent);
+        std::string why;
+        for (const auto& r : reasons) why += (why.empty() ? "" : ", ") + r;
+        log_measure_->warn("measurement inconsistent: {}", why);
+        set_fault(mm::kFault_inconsistent, mm::kStatus_inconsistent, &pub_.count_inconsistent);
+        pub_.status = static_cast<std::uint16_t>(pub_.status & ~mm::kStatus_valid);
+      }
       std::lock_guard pk(pic_mu_);
       pic_ = std::make_unique<Pictures>(Pictures{std::move(o.pair.left.image), std::move(o.pair.right.image), std::move(m)});
       pic_seq_ = pub_.seq;

@@ -26,6 +26,7 @@ def sim() -> None:
 @click.option("--seed", type=int, default=1, show_default=True)
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=pathlib.Path), required=True)
 @click.option("--name", help="a named scene of the catalogue (overrides --kind)")
+@click.option("--random", "random_seed", type=int, help="a random installation drawn from this seed (overrides the rest)")
 @click.option("--camera-height", type=float, default=1.0, show_default=True, help="metres above the floor")
 @click.option("--baseline", type=float, default=0.12, show_default=True, help="metres")
 @click.option("--size", "size_m", type=float, default=0.3, show_default=True, help="pile diameter / hopper width, m")
@@ -34,13 +35,20 @@ def sim() -> None:
 @click.option("--width", type=int, default=720, show_default=True)
 @click.option("--image-height", type=int, default=576, show_default=True)
 @click.option("--hfov", type=float, default=60.0, show_default=True, help="horizontal field of view, degrees")
-def sim_scene(kind, seed, out, name, camera_height, baseline, size_m, height_m, tilt, width, image_height, hfov):
+def sim_scene(kind, seed, out, name, random_seed, camera_height, baseline, size_m, height_m, tilt, width,
+              image_height, hfov):
     """Render a scene folder (calib.yml, tare/, load/, truth.json)."""
     import math
 
     from .sim import catalog
     from .sim.scene import Rig, SceneSpec, generate
 
+    if random_seed is not None:
+        from .sim.random_scene import generate_random
+
+        truth = generate_random(random_seed, out)
+        click.echo(json.dumps({k: v for k, v in truth.items() if k != "spec"}, indent=1))
+        return
     if name:
         known = {**catalog.scenes(), **catalog.check_scenes()}
         spec = known.get(name)

@@ -1,7 +1,7 @@
 """Generated from firmware/app/modbus/register_map.json by tools/gen/modbus_map.py; do not edit."""
 
-MAP_VERSION = 2
-INPUT_REGISTERS = 59
+MAP_VERSION = 3
+INPUT_REGISTERS = 66
 HOLDING_REGISTERS = 3
 
 # name: (address, type, words)
@@ -32,6 +32,10 @@ INPUT = {
     'material_index': (54, 'u16', 1),
     'measurements_total': (55, 'u32', 2),
     'audit_counter': (57, 'u32', 2),
+    'volume_u_m3': (59, 'f32', 2),
+    'mass_u_kg': (61, 'f32', 2),
+    'inconsistency': (63, 'u16', 1),
+    'count_inconsistent': (64, 'u32', 2),
 }
 HOLDING = {
     'command': (0, 'u16', 1),
@@ -50,6 +54,7 @@ STATUS_BITS = {
     'tare_missing': 8,
     'sealed': 9,
     'params_trial': 10,
+    'inconsistent': 11,
 }
 FAULTS = {
     0: 'none',
@@ -59,6 +64,16 @@ FAULTS = {
     4: 'frozen_frame',
     5: 'measure_refused',
     6: 'tare_missing',
+    7: 'inconsistent',
+}
+INCONSISTENCY_BITS = {
+    'unmeasured_contact': 0,
+    'prism_disagrees': 1,
+    'floor_offset': 2,
+    'no_empty_floor': 3,
+    'below_reference': 4,
+    'noisy': 5,
+    'camera_height': 6,
 }
 COMMANDS = {'trigger': 1, 'take_tare': 2, 'clear_faults': 3}
 TEST_FLOAT = 123456.0

@@ -2,6 +2,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
+#include <utility>
+
 #include "sw/core/image/error.hpp"
 
 namespace sw::core {
@@ -45,6 +48,13 @@ StereoCalibration read_calibration(const std::string& path) {
       c.right.D(k) = D2.at<double>(0, k);
     }
     for (int k = 0; k < 3; ++k) c.T(k) = T.at<double>(k, 0);
+    for (auto [key, out] : {std::pair{"f_rect_std_px", &c.f_rect_std_px}, std::pair{"baseline_std_m", &c.baseline_std_m}}) {
+      const cv::FileNode n = fs[key];
+      if (n.empty()) continue;
+      if (!n.isReal() && !n.isInt()) throw Error(ErrorCode::kFormat, path + ": '" + key + "' must be a number");
+      *out = static_cast<double>(n);
+      if (!(*out >= 0) || !std::isfinite(*out)) throw Error(ErrorCode::kFormat, path + ": '" + key + "' must be >= 0");
+    }
   } catch (const cv::Exception& e) {
     throw Error(ErrorCode::kFormat, path + ": " + e.msg);
   }

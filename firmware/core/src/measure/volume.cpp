@@ -19,22 +19,6 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMaxHeightSigmaPx = 4.5;
 
-Plane<float> depth_from(const Disparity& d, double fb) {
-  Plane<float> z(d.width(), d.height());
-  for (int y = 0; y < d.height(); ++y)
-    for (int x = 0; x < d.width(); ++x) {
-      const float v = d.at(x, y);
-      z.at(x, y) = std::isfinite(v) && v > 0.5f ? static_cast<float>(fb / v) : kInf;
-    }
-  return z;
-}
-
-double median_of(std::vector<float> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 std::chrono::steady_clock::time_point stamp(MeasureResult& r, const char* name, std::chrono::steady_clock::time_point t0) {
   const auto now = std::chrono::steady_clock::now();
   r.times.emplace_back(name, std::chrono::duration<double, std::milli>(now - t0).count());
@@ -72,7 +56,7 @@ double otsu_threshold(const std::vector<float>& values, double lo, double hi, in
   return lo + (best_b + 1.0) * (hi - lo) / bins;
 }
 
-void mask_unseen(Disparity& disp, const Gray8& outside_left, const Gray8& outside_right, int border) {
+void mask_unseen(Disparity& disp, const Gray8& outside_left, const Gray8& outside_right, int border, int min_disp) {
   const int W = disp.width(), H = disp.height();
   for (int y = 0; y < H; ++y) {
     float* d = disp.row(y);
@@ -83,7 +67,7 @@ void mask_unseen(Disparity& disp, const Gray8& outside_left, const Gray8& outsid
     const std::uint8_t* ol = outside_left.row(y);
     const std::uint8_t* orr = outside_right.row(y);
     for (int x = 0; x < W; ++x) {
-      if (x < border || x >= W - border || ol[x]) {
+      if (x < border || x >= W - border || x - min_disp < border || ol[x]) {
         d[x] = kInf;
         continue;
       }
@@ -144,8 +128,309 @@ void fill_invalid(Plane<float>& map) {
     }
 }
 
+
+namespace {
+
+Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
+  return {(x - rect.cx) / rect.f, (y - rect.cy) / rect.f, 1.0};
+}
+
+// Reference plane: fitted to the tare, or to the floor around the material;
+// the tare's holes filled meanwhile. Throws when it cannot be found.
+void reference_stage(const Rectification& rect, const Plane<float>& src, bool has_tare, const MeasureParams& p,
+                     Executor& ex, Plane<float>& z_ref, MeasureResult& r) {
+  const int W = src.width(), H = src.height();
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<Eigen::Vector2i> pix;
+  long valid = 0;
+  for (int y = 0; y < H; y += 2)
+    for (int x = 0; x < W; x += 2) {
+      const float z = src.at(x, y);
+      if (!std::isfinite(z)) continue;
+      ++valid;
+      pts.push_back(static_cast<double>(z) * ray_of(rect, x, y));
+      pix.emplace_back(x, y);
+    }
+  const double seen = p.view_fraction * 0.25 * W * H;
+  if (static_cast<double>(valid) < p.min_valid_fraction * seen)
+    throw Error(ErrorCode::kNoTexture, std::string("too little of the ") + (has_tare ? "tare" : "load") +
+                                           " view has a disparity (" + std::to_string(100.0 * static_cast<double>(valid) / seen) +
+                                           " %): textureless, dark or out of range");
+  bool found = false;
+  ex.run(2, [&](int k) {
+    if (k == 0)
+      found = fit_plane(pts, pix, p.plane, r.floor);
+    else if (has_tare)
+      fill_invalid(z_ref);
+  });
+  if (!found) throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
+  r.camera_height_m = r.floor.distance_to_camera();
+  r.tilt_deg = std::acos(std::clamp(-r.floor.n.z(), -1.0, 1.0)) * 180.0 / M_PI;
+  r.reference = has_tare ? "plane fitted to the tare (the floor, or a hopper's bottom)"
+                         : "plane fitted to the floor around the material";
+  if (!has_tare)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray_of(rect, x, y)));
+}
+
+// The unmeasured part of the reference plane in view, m^2.
+double unmeasured_area(const Rectification& rect, const Gray8& measurable, const Plane3& floor) {
+  double a = 0;
+  for (int y = 0; y < measurable.height(); ++y)
+    for (int x = 0; x < measurable.width(); ++x) {
+      if (measurable.at(x, y)) continue;
+      const double nr = floor.n.dot(ray_of(rect, x, y));
+      const double z = floor.c / nr;
+      if (z > 0) a += z * z / std::fabs(nr);
+    }
+  return a / (rect.f * rect.f);
+}
+
+// The tare's height above the plane on a grid in plane coordinates, under
+// the material only (so that each load point's height is taken vertically
+// above the tare under it; along the ray it would differ on sloped walls).
+struct TareGrid {
+  Eigen::Vector3d e1, e2;
+  double x0 = 0, y0 = 0, cell = 1;
+  Plane<float> h;
+  [[nodiscard]] double at(double px, double py) const {
+    const int gw = h.width(), gh = h.height();
+    const double u = std::clamp((px - x0) / cell - 0.5, 0.0, gw - 1.001), v = std::clamp((py - y0) / cell - 0.5, 0.0, gh - 1.001);
+    const int i = static_cast<int>(u), j = static_cast<int>(v);
+    const double a = u - i, b = v - j;
+    return (1 - b) * ((1 - a) * h.at(i, j) + a * h.at(i + 1, j)) + b * ((1 - a) * h.at(i, j + 1) + a * h.at(i + 1, j + 1));
+  }
+};
+
+TareGrid tare_grid(const Rectification& rect, const Plane3& floor, const Gray8& region, const Plane<float>& z_filled,
+                   const Plane<float>& z_ref, double camera_height) {
+  const int W = region.width(), H = region.height();
+  TareGrid g;
+  g.e1 = (Eigen::Vector3d::UnitX() - floor.n * floor.n.x()).normalized();
+  g.e2 = floor.n.cross(g.e1);
+  g.cell = 2.0 * camera_height / rect.f;
+  // bounded by the load points of the region plus 4 cells (a few far-off
+  // tare depths would stretch a grid over the whole view over hectares)
+  double gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!region.at(x, y)) continue;
+      const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray_of(rect, x, y);
+      gx0 = std::min(gx0, g.e1.dot(P));
+      gx1 = std::max(gx1, g.e1.dot(P));
+      gy0 = std::min(gy0, g.e2.dot(P));
+      gy1 = std::max(gy1, g.e2.dot(P));
+    }
+  g.x0 = gx0 - 4 * g.cell;
+  g.y0 = gy0 - 4 * g.cell;
+  const int gw = std::max(2, static_cast<int>((gx1 + 4 * g.cell - g.x0) / g.cell) + 2);
+  const int gh = std::max(2, static_cast<int>((gy1 + 4 * g.cell - g.y0) / g.cell) + 2);
+  Plane<float> n(gw, gh);
+  g.h.reset(gw, gh);
+  g.h.fill(0.0f);
+  n.fill(0.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const Eigen::Vector3d Pr = static_cast<double>(z_ref.at(x, y)) * ray_of(rect, x, y);
+      const int gi = static_cast<int>((g.e1.dot(Pr) - g.x0) / g.cell), gj = static_cast<int>((g.e2.dot(Pr) - g.y0) / g.cell);
+      if (gi < 0 || gj < 0 || gi >= gw || gj >= gh) continue;
+      g.h.at(gi, gj) += static_cast<float>(floor.height_of(Pr));
+      n.at(gi, gj) += 1.0f;
+    }
+  for (int j = 0; j < gh; ++j)
+    for (int i = 0; i < gw; ++i) g.h.at(i, j) = n.at(i, j) > 0 ? g.h.at(i, j) / n.at(i, j) : kInf;
+  fill_invalid(g.h);
+  return g;
+}
+
+// The frustum integral over the region and what the uncertainty needs of it.
+struct Integral {
+  double volume = 0, area = 0, filled_volume = 0;
+  double sum_zl4 = 0, sum_zr4 = 0, sum_zl4_sq = 0;  // sensitivities to disparity errors
+};
+
+Integral integrate(const Rectification& rect, const Plane3& floor, const Region& reg, const Plane<float>& z_load,
+                   const Plane<float>& z_filled, const Plane<float>& z_ref) {
+  Integral s;
+  const double f = rect.f;
+  for (int y = 0; y < reg.region.height(); ++y)
+    for (int x = 0; x < reg.region.width(); ++x) {
+      if (!reg.region.at(x, y)) continue;
+      const double zr = z_ref.at(x, y), zl = z_filled.at(x, y);
+      const double v = zr * zr * zr - zl * zl * zl;
+      s.volume += v;
+      if (!std::isfinite(z_load.at(x, y))) s.filled_volume += v;
+      const double zl4 = zl * zl * zl * zl, zr4 = zr * zr * zr * zr;
+      s.sum_zl4 += zl4;
+      s.sum_zr4 += zr4;
+      s.sum_zl4_sq += zl4 * zl4;
+      if (reg.core.at(x, y)) s.area += zr * zr / std::fabs(floor.n.dot(ray_of(rect, x, y)));
+    }
+  s.volume /= 3.0 * f * f;
+  s.filled_volume /= 3.0 * f * f;
+  s.area /= f * f;
+  return s;
+}
+
+// Robust maximum of the vertical thickness above the tare, after a
+// normalised Gaussian of kMaxHeightSigmaPx over the region: the maximum of
+// raw values is biased upwards by the apex's disparity noise (+1..6 % on
+// the catalogue), more smoothing rounds the apex down; 4.5 px balanced the
+// two on the catalogue (all 12 within 1 %).
+double max_height(const Rectification& rect, const Plane3& floor, const Region& reg, const Plane<float>& z_filled,
+                  const TareGrid& g) {
+  const int W = reg.region.width(), H = reg.region.height();
+  cv::Mat core(H, W, CV_8U);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) core.at<std::uint8_t>(y, x) = reg.core.at(x, y) ? 255 : 0;
+  const cv::Rect box = cv::boundingRect(core) & cv::Rect(0, 0, W, H);
+  const cv::Rect roi = cv::Rect(box.x - 14, box.y - 14, box.width + 28, box.height + 28) & cv::Rect(0, 0, W, H);
+  cv::Mat hm(roi.height, roi.width, CV_32F, cv::Scalar(0)), w(roi.height, roi.width, CV_32F, cv::Scalar(0));
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      if (!reg.region.at(x, y)) continue;
+      const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray_of(rect, x, y);
+      hm.at<float>(y - roi.y, x - roi.x) = static_cast<float>(floor.height_of(P) - g.at(g.e1.dot(P), g.e2.dot(P)));
+      w.at<float>(y - roi.y, x - roi.x) = 1.0f;
+    }
+  if (roi.width >= 5 && roi.height >= 5) {
+    cv::GaussianBlur(hm, hm, {0, 0}, kMaxHeightSigmaPx);
+    cv::GaussianBlur(w, w, {0, 0}, kMaxHeightSigmaPx);
+    cv::divide(hm, cv::max(w, 1e-6), hm);
+  }
+  double hmax = 0;
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
+    for (int x = roi.x; x < roi.x + roi.width; ++x)
+      if (reg.core.at(x, y)) hmax = std::max(hmax, static_cast<double>(hm.at<float>(y - roi.y, x - roi.x)));
+  return hmax;
+}
+
+// Cross-check: prisms over a Delaunay triangulation of the measured points
+// projected on the reference plane (the weighing paper's method); triangles
+// longer than prism_max_edge point spacings at their own depth bridge a gap
+// and are dropped.
+double prism_volume(const Rectification& rect, const Plane3& floor, const Region& reg, const Plane<float>& z_load,
+                    const TareGrid& g, const MeasureParams& p) {
+  struct Pt {
+    double x, y, h, z;  // plane coordinates, height, depth (for the local GSD)
+  };
+  std::vector<Pt> pts;
+  double minx = 1e9, miny = 1e9, maxx = -1e9, maxy = -1e9;
+  const int s = std::max(1, p.prism_stride);
+  for (int y = 0; y < reg.region.height(); y += s)
+    for (int x = 0; x < reg.region.width(); x += s) {
+      if (!reg.region.at(x, y) || !std::isfinite(z_load.at(x, y))) continue;
+      const Eigen::Vector3d P = static_cast<double>(z_load.at(x, y)) * ray_of(rect, x, y);
+      const double px = g.e1.dot(P), py = g.e2.dot(P);
+      pts.push_back({px, py, floor.height_of(P) - g.at(px, py), P.z()});
+      minx = std::min(minx, px);
+      maxx = std::max(maxx, px);
+      miny = std::min(miny, py);
+      maxy = std::max(maxy, py);
+    }
+  if (pts.size() < 3) return 0;
+  const double edge_per_m = p.prism_max_edge * s / rect.f;
+  // Subdiv2D wants float coordinates in a rectangle: millimetres from the box
+  const double scale = 1000.0;
+  cv::Subdiv2D sub(cv::Rect(-2, -2, static_cast<int>((maxx - minx) * scale) + 5, static_cast<int>((maxy - miny) * scale) + 5));
+  // corners are mapped back to their points by the exact coordinates they
+  // were inserted with (a point landing on an earlier one is that one)
+  auto key = [](float x, float y) {
+    std::uint32_t a, b;
+    std::memcpy(&a, &x, 4);
+    std::memcpy(&b, &y, 4);
+    return std::uint64_t{a} << 32 | b;
+  };
+  std::unordered_map<std::uint64_t, int> index;
+  index.reserve(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const cv::Point2f q(static_cast<float>((pts[i].x - minx) * scale), static_cast<float>((pts[i].y - miny) * scale));
+    sub.insert(q);
+    index.emplace(key(q.x, q.y), static_cast<int>(i));
+  }
+  std::vector<cv::Vec6f> tris;
+  sub.getTriangleList(tris);  // only triangles inside the rectangle: none touches the virtual frame
+  double pv = 0;
+  for (const auto& t : tris) {
+    int id[3];
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      const auto it = index.find(key(t[2 * k], t[2 * k + 1]));
+      ok = it != index.end();
+      id[k] = ok ? it->second : 0;
+    }
+    if (!ok) continue;
+    const Pt &a = pts[static_cast<std::size_t>(id[0])], &b = pts[static_cast<std::size_t>(id[1])], &c = pts[static_cast<std::size_t>(id[2])];
+    const double l1 = std::hypot(a.x - b.x, a.y - b.y), l2 = std::hypot(b.x - c.x, b.y - c.y), l3 = std::hypot(c.x - a.x, c.y - a.y);
+    if (std::max({l1, l2, l3}) > edge_per_m * std::max({a.z, b.z, c.z})) continue;
+    const double ar = 0.5 * std::fabs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    pv += ar * (a.h + b.h + c.h) / 3.0;  // the exact prism under a planar top
+  }
+  return pv;
+}
+
+// Height (m, along the normal) at which pixel (x, y) crosses the region's
+// low threshold: fB/z_l - fB/z_r = low_px.
+double threshold_height(const Rectification& rect, const Plane3& floor, double zr, double low_px, int x, int y) {
+  const double fb = rect.f * rect.baseline;
+  const double zl = fb / (fb / zr + low_px);
+  return std::fabs(floor.n.dot(ray_of(rect, x, y))) * (zr - zl);
+}
+
+// What lies past an unmeasured edge of the region: the material beyond it,
+// bounded by a slope at the shallowest angle of repose from the edge's
+// height h, h^2 / (2 tan a) per metre of edge.
+double unmeasured_edge_bound(const Rectification& rect, const Contact& c, const Plane<float>& height,
+                             const Plane<float>& z_ref, const MeasureParams& p) {
+  const double tan_a = std::tan(p.shallowest_repose_deg * M_PI / 180.0);
+  double v = 0;
+  for (const auto& [x, y] : c.contact) {
+    const float h = height.at(x, y);  // measured heights only: the contact's own pixel
+    if (!std::isfinite(h) || h <= 0) continue;
+    v += static_cast<double>(h) * h / (2 * tan_a) * (z_ref.at(x, y) / rect.f);
+  }
+  return v;
+}
+
+// What the skirt's rings could hide past the last significant one: rings of
+// its size whose means decay from the detection limit with the measured
+// decay length (at least 3 rings), at the camera's distance: dV/dd = z^4 / (f^3 B).
+double skirt_tail_bound(const Rectification& rect, const Skirt& sk, double camera_height) {
+  const double rings = std::max(3.0, sk.decay_rings);
+  const double z4 = camera_height * camera_height * camera_height * camera_height;
+  return sk.detect_px * static_cast<double>(sk.last_ring_px) * rings * z4 / (rect.f * rect.f * rect.f * rect.baseline);
+}
+
+Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, double skirt_m3, double unmeasured_m3,
+                               const NoiseFloor& nf, const MeasureParams& p) {
+  const double k = 1.0 / (rect.f * rect.f * rect.f * rect.baseline);  // dV/dd = z^4 / (f^2 f B)
+  const double sqrt3 = std::sqrt(3.0);
+  Uncertainty u;
+  add_component(u, "disparity_noise", nf.sigma_raw_px * std::sqrt(p.noise_corr_px * p.noise_corr_px * s.sum_zl4_sq) * k);
+  add_component(u, "subpixel_bias", p.subpixel_bias_px / sqrt3 * std::hypot(s.sum_zl4, s.sum_zr4) * k);
+  add_component(u, "calibration", std::fabs(s.volume) * std::hypot(3 * p.calib_b_rel_u, p.calib_f_rel_u));
+  add_component(u, "filled", p.fill_rel_u * std::fabs(s.filled_volume));
+  add_component(u, "skirt_below_noise_floor", skirt_m3 / sqrt3);
+  add_component(u, "unmeasured_edge", unmeasured_m3 / sqrt3);
+  return u;
+}
+
+std::uint32_t reference_gates(const NoiseFloor& nf, const MeasureResult& r, const MeasureParams& p) {
+  std::uint32_t bits = 0;
+  if (!nf.found || nf.empty_fraction < p.min_empty_fraction) bits |= kNoEmptyFloor;
+  else if (std::fabs(nf.offset_px) > p.max_floor_offset_px) bits |= kFloorOffset;
+  if (nf.sigma_raw_px > p.max_noise_px) bits |= kNoisy;
+  if (nf.below_fraction > p.max_below_fraction) bits |= kBelowReference;
+  if (p.expected_camera_height_m > 0 &&
+      std::fabs(r.camera_height_m / p.expected_camera_height_m - 1.0) > p.camera_height_tolerance)
+    bits |= kCameraHeight;
+  return bits;
+}
+
+}  // namespace
+
 MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, const Disparity& load,
-                             const MeasureParams& p, Executor* executor) {
+                             const MeasureParams& p, Executor* executor, const ViewCoverage& cov) {
   SerialExecutor serial;
   Executor& ex = executor ? *executor : serial;
   const int W = load.width(), H = load.height();
@@ -153,7 +438,6 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   if (has_tare && (tare.width() != W || tare.height() != H))
     throw Error(ErrorCode::kSizeMismatch, "tare and load disparity maps differ in size");
   const double f = rect.f, fb = rect.f * rect.baseline;
-  auto ray = [&](int x, int y) { return Eigen::Vector3d((x - rect.cx) / f, (y - rect.cy) / f, 1.0); };
 
   MeasureResult r;
   Plane<float> z_load, z_ref;
@@ -163,144 +447,61 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
     else
       z_ref = has_tare ? depth_from(tare, fb) : Plane<float>(W, H);
   });
-
   auto t0 = std::chrono::steady_clock::now();
-  // Reference plane: from the tare, or from the floor around the material.
-  {
-    const Plane<float>& src = has_tare ? z_ref : z_load;
-    std::vector<Eigen::Vector3d> pts;
-    std::vector<Eigen::Vector2i> pix;
-    long valid = 0;
-    for (int y = 0; y < H; y += 2)
-      for (int x = 0; x < W; x += 2) {
-        const float z = src.at(x, y);
-        if (!std::isfinite(z)) continue;
-        ++valid;
-        pts.push_back(static_cast<double>(z) * ray(x, y));
-        pix.emplace_back(x, y);
-      }
-    const double seen = p.view_fraction * 0.25 * W * H;
-    if (static_cast<double>(valid) < p.min_valid_fraction * seen)
-      throw Error(ErrorCode::kNoTexture, std::string("too little of the ") + (has_tare ? "tare" : "load") +
-                                             " view has a disparity (" + std::to_string(100.0 * valid / seen) +
-                                             " %): textureless, dark or out of range");
-    // the tare's holes are filled while the plane is fitted (independent)
-    bool found = false;
-    ex.run(2, [&](int k) {
-      if (k == 0)
-        found = fit_plane(pts, pix, p.plane, r.floor);
-      else if (has_tare)
-        fill_invalid(z_ref);
-    });
-    if (!found) throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
-  }
-  r.camera_height_m = r.floor.distance_to_camera();
-  r.tilt_deg = std::acos(std::clamp(-r.floor.n.z(), -1.0, 1.0)) * 180.0 / M_PI;
-  if (!has_tare) {
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray(x, y)));
-  }
-
+  reference_stage(rect, has_tare ? z_ref : z_load, has_tare, p, ex, z_ref, r);
   t0 = stamp(r, "reference", t0);
-  // Height above the reference along each ray: n.(P_load - P_ref).
+
+  // Where the box can measure; the load is never trusted elsewhere.
+  const double h_cam = r.camera_height_m;
+  r.measurable = measurable_area(rect, cov, r.floor, {p.work_height_fraction * h_cam, p.work_below_fraction * h_cam}, W, H);
+  r.measurable_fraction = set_fraction(r.measurable);
+  long measurable_px = 0, valid_all = 0;
   r.height.reset(W, H);
-  std::vector<float> hs;
-  hs.reserve(static_cast<std::size_t>(W) * H / 4);
-  long valid_all = 0;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
+      measurable_px += r.measurable.at(x, y);
+      if (!r.measurable.at(x, y)) z_load.at(x, y) = kInf;
       const float zl = z_load.at(x, y);
       if (!std::isfinite(zl)) {
         r.height.at(x, y) = kInf;
         continue;
       }
       ++valid_all;
-      const float h = static_cast<float>(r.floor.n.dot(ray(x, y)) * (zl - z_ref.at(x, y)));
-      r.height.at(x, y) = h;
-      if ((x & 1) == 0 && (y & 1) == 0) hs.push_back(h);
+      r.height.at(x, y) = static_cast<float>(r.floor.n.dot(ray_of(rect, x, y)) * (zl - z_ref.at(x, y)));
     }
-  if (static_cast<double>(valid_all) < p.min_valid_fraction * p.view_fraction * W * H)
+  const double seen = p.view_fraction * static_cast<double>(measurable_px);
+  if (static_cast<double>(valid_all) < p.min_valid_fraction * seen)
     throw Error(ErrorCode::kNoTexture, "too little of the load view has a disparity (" +
-                                           std::to_string(100.0 * static_cast<double>(valid_all) / (p.view_fraction * W * H)) + " %)");
+                                           std::to_string(100.0 * static_cast<double>(valid_all) / std::max(1.0, seen)) + " %)");
+  t0 = stamp(r, "measurable", t0);
 
-  t0 = stamp(r, "heights", t0);
-  // Thresholds. Otsu (as the weighing paper, but on heights above the
-  // reference rather than disparities) separates floor from material; the
-  // floor's own noise, measured below that threshold, sets how far the
-  // region may grow, so thin material at the edges is kept (hysteresis).
-  std::vector<float> sorted = hs;  // only the two percentiles are needed: partial orders
-  const std::size_t k_lo = sorted.size() / 200, k_hi = sorted.size() - 1 - sorted.size() / 200;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k_lo), sorted.end());
-  const double lo = sorted[k_lo];
-  std::nth_element(sorted.begin() + static_cast<std::ptrdiff_t>(k_lo), sorted.begin() + static_cast<std::ptrdiff_t>(k_hi), sorted.end());
-  const double hi = sorted[k_hi];
-  const double t_otsu = otsu_threshold(hs, lo, hi);
-  std::vector<float> floor_h;
-  for (float h : hs)
-    if (h < t_otsu) floor_h.push_back(h);
-  const double med = median_of(floor_h);
-  std::vector<float> dev;
-  for (float h : floor_h) dev.push_back(std::fabs(h - static_cast<float>(med)));
-  const double sigma = 1.4826 * median_of(dev);
-  r.threshold_low_m = std::max(p.min_threshold_m, p.noise_k * sigma);
-  r.threshold_high_m = std::max(t_otsu, 2.0 * r.threshold_low_m);
-
-  // Region: seeds above the high threshold, grown over pixels above the low
-  // one, enclosed holes closed, small blobs dropped, then widened.
-  cv::Mat low(H, W, CV_8U), seed(H, W, CV_8U);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float h = r.height.at(x, y);
-      low.at<std::uint8_t>(y, x) = std::isfinite(h) && h > r.threshold_low_m ? 255 : 0;
-      seed.at<std::uint8_t>(y, x) = std::isfinite(h) && h > r.threshold_high_m ? 255 : 0;
-    }
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(low, labels, stats, centroids, 4, CV_32S);
-  std::vector<char> keep(static_cast<std::size_t>(n), 0);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (seed.at<std::uint8_t>(y, x)) keep[static_cast<std::size_t>(labels.at<int>(y, x))] = 1;
-  cv::Mat region(H, W, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const int l = labels.at<int>(y, x);
-      if (l > 0 && keep[static_cast<std::size_t>(l)] && stats.at<int>(l, cv::CC_STAT_AREA) >= p.min_region_px)
-        region.at<std::uint8_t>(y, x) = 255;
-    }
-  {  // close enclosed holes (invalid pixels and dips inside the material):
-     // what a flood from a frame around the image cannot reach (4-connected)
-    cv::Mat outside(H + 2, W + 2, CV_8U, cv::Scalar(255));
-    cv::Mat inner = outside(cv::Rect(1, 1, W, H));
-    cv::bitwise_not(region, inner);
-    cv::floodFill(outside, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
-    region.setTo(255, inner);  // 255 left in `inner`: enclosed, not reached
-  }
-  cv::Mat core_region = region.clone();
-  if (p.margin_px > 0)
-    cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * p.margin_px + 1, 2 * p.margin_px + 1}));
-
+  const Excess e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px);
+  r.noise = noise_floor(e, p.noise);
+  t0 = stamp(r, "noise_floor", t0);
+  Region reg = find_region(e, r.noise, p.region);
+  SkirtParams sp = p.skirt;
+  sp.corr_px = p.noise_corr_px;
+  r.skirt = grow_skirt(e, r.noise, r.measurable, p.region.margin_px, sp, reg);
+  const Contact contact = region_contact(reg.core, r.measurable);
+  r.region_px = reg.region_px;
+  r.false_match_px = reg.false_px;
+  r.region_touches_border = contact.contact_px > 0;
+  r.validity = reg.core_px ? 1.0 - contact.contact_fraction() : 0.0;
+  r.threshold_low_m = threshold_height(rect, r.floor, h_cam, reg.low_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
+  r.threshold_high_m = threshold_height(rect, r.floor, h_cam, reg.seed_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
+  r.inconsistent = reference_gates(r.noise, r, p);
   t0 = stamp(r, "region", t0);
-  // Fill what the load view could not measure inside the region.
-  long region_px = 0, measured = 0;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (region.at<std::uint8_t>(y, x)) {
-        ++region_px;
-        measured += std::isfinite(z_load.at(x, y)) ? 1 : 0;
-      }
-  r.region_px = region_px;
-  for (int x = 0; x < W && !r.region_touches_border; ++x)
-    r.region_touches_border = core_region.at<std::uint8_t>(0, x) || core_region.at<std::uint8_t>(H - 1, x);
-  for (int y = 0; y < H && !r.region_touches_border; ++y)
-    r.region_touches_border = core_region.at<std::uint8_t>(y, 0) || core_region.at<std::uint8_t>(y, W - 1);
-  r.region.reset(W, H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) r.region.at(x, y) = region.at<std::uint8_t>(y, x) ? 1 : 0;
-  if (region_px == 0) {
-    r.valid_fraction = static_cast<double>(valid_all) / (1.0 * W * H);
+  r.unmeasured_area_m2 = unmeasured_area(rect, r.measurable, r.floor);
+  if (reg.region_px == 0) {
+    r.valid_fraction = static_cast<double>(valid_all) / std::max(1.0, static_cast<double>(measurable_px));
+    r.region = std::move(reg.region);
     return r;  // an empty hopper: volume 0, stated with the view's valid fraction
   }
-  r.valid_fraction = static_cast<double>(measured) / static_cast<double>(region_px);
+  long measured = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (reg.region.at(x, y)) measured += std::isfinite(z_load.at(x, y)) ? 1 : 0;
+  r.valid_fraction = static_cast<double>(measured) / static_cast<double>(reg.region_px);
   r.filled_fraction = 1.0 - r.valid_fraction;
   if (r.valid_fraction < p.min_valid_fraction)
     throw Error(ErrorCode::kNoTexture, "only " + std::to_string(100 * r.valid_fraction) +
@@ -310,185 +511,39 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) z_filled.at(x, y) = z_load.at(x, y);
   fill_invalid(z_filled);
-
   t0 = stamp(r, "fill", t0);
-  // Plane coordinates (e1, e2 span the reference plane).
-  const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - r.floor.n * r.floor.n.x()).normalized();
-  const Eigen::Vector3d e2 = r.floor.n.cross(e1);
-  // The tare's height above the plane on a grid in plane coordinates, so
-  // that each load point's height is taken vertically above the tare under
-  // it (along the ray it would differ on sloped hopper walls).
-  const double cell = 2.0 * r.camera_height_m / f;
-  // Only where it is looked up: under the material (the load points of the
-  // region, plus a margin of 4 cells). Bounding it by the whole tare view
-  // let a few far-off depths stretch it over hectares.
-  double gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      if (!region.at<std::uint8_t>(y, x)) continue;
-      const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray(x, y);
-      gx0 = std::min(gx0, e1.dot(P));
-      gx1 = std::max(gx1, e1.dot(P));
-      gy0 = std::min(gy0, e2.dot(P));
-      gy1 = std::max(gy1, e2.dot(P));
-    }
-  gx0 -= 4 * cell;
-  gy0 -= 4 * cell;
-  gx1 += 4 * cell;
-  gy1 += 4 * cell;
-  const int gw = std::max(2, static_cast<int>((gx1 - gx0) / cell) + 2), gh = std::max(2, static_cast<int>((gy1 - gy0) / cell) + 2);
-  Plane<float> tare_h(gw, gh), tare_n(gw, gh);
-  tare_h.fill(0.0f);
-  tare_n.fill(0.0f);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const Eigen::Vector3d Pr = static_cast<double>(z_ref.at(x, y)) * ray(x, y);
-      const int gi = static_cast<int>((e1.dot(Pr) - gx0) / cell), gj = static_cast<int>((e2.dot(Pr) - gy0) / cell);
-      if (gi < 0 || gj < 0 || gi >= gw || gj >= gh) continue;
-      tare_h.at(gi, gj) += static_cast<float>(r.floor.height_of(Pr));
-      tare_n.at(gi, gj) += 1.0f;
-    }
-  for (int j = 0; j < gh; ++j)
-    for (int i = 0; i < gw; ++i)
-      tare_h.at(i, j) = tare_n.at(i, j) > 0 ? tare_h.at(i, j) / tare_n.at(i, j) : kInf;
-  fill_invalid(tare_h);
-  auto tare_at = [&](double px, double py) {
-    const double u = std::clamp((px - gx0) / cell - 0.5, 0.0, gw - 1.001), v = std::clamp((py - gy0) / cell - 0.5, 0.0, gh - 1.001);
-    const int i = static_cast<int>(u), j = static_cast<int>(v);
-    const double a = u - i, b = v - j;
-    return (1 - b) * ((1 - a) * tare_h.at(i, j) + a * tare_h.at(i + 1, j)) + b * ((1 - a) * tare_h.at(i, j + 1) + a * tare_h.at(i + 1, j + 1));
-  };
-
+  const TareGrid grid = tare_grid(rect, r.floor, reg.region, z_filled, z_ref, h_cam);
   t0 = stamp(r, "tare_grid", t0);
-  // The integral and the prism cross-check read the same inputs and write
-  // different fields: side by side.
-  double ms_integrate = 0, ms_prism = 0;
-  auto integrate = [&] {
-    const auto t_start = std::chrono::steady_clock::now();
-  // Integrate, and the statistics.
-  double vol = 0, area = 0, hmax = 0;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      if (!region.at<std::uint8_t>(y, x)) continue;
-      const double zr = z_ref.at(x, y), zl = z_filled.at(x, y);
-      vol += zr * zr * zr - zl * zl * zl;
-      if (core_region.at<std::uint8_t>(y, x)) area += zr * zr / std::fabs(r.floor.n.dot(ray(x, y)));
-    }
-  r.volume_m3 = vol / (3.0 * f * f);
-  r.footprint_area_m2 = area / (f * f);
-  {  // robust maximum of the vertical thickness above the tare under each
-     // point, after a Gaussian of kMaxHeightSigmaPx: the maximum of raw values
-     // is biased upwards by the disparity noise at the apex (+1..6 % on the
-     // catalogue), too much smoothing rounds the apex down; 4.5 px balanced
-     // the two on the catalogue (all 12 within 1 %). Only over the region's
-     // bounding box.
-    const cv::Rect box = cv::boundingRect(core_region) & cv::Rect(0, 0, W, H);
-    const cv::Rect roi = cv::Rect(box.x - 14, box.y - 14, box.width + 28, box.height + 28) & cv::Rect(0, 0, W, H);
-    cv::Mat hm(roi.height, roi.width, CV_32F, cv::Scalar(0));
-    for (int y = roi.y; y < roi.y + roi.height; ++y)
-      for (int x = roi.x; x < roi.x + roi.width; ++x) {
-        if (!region.at<std::uint8_t>(y, x)) continue;
-        const Eigen::Vector3d P = static_cast<double>(z_filled.at(x, y)) * ray(x, y);
-        hm.at<float>(y - roi.y, x - roi.x) = static_cast<float>(r.floor.height_of(P) - tare_at(e1.dot(P), e2.dot(P)));
-      }
-    if (roi.width >= 5 && roi.height >= 5) {
-      // normalised Gaussian over the region only (outside pixels weigh 0)
-      cv::Mat w(hm.size(), CV_32F);
-      for (int y = 0; y < hm.rows; ++y)
-        for (int x = 0; x < hm.cols; ++x) w.at<float>(y, x) = region.at<std::uint8_t>(y + roi.y, x + roi.x) ? 1.0f : 0.0f;
-      cv::GaussianBlur(hm, hm, {0, 0}, kMaxHeightSigmaPx);
-      cv::GaussianBlur(w, w, {0, 0}, kMaxHeightSigmaPx);
-      cv::divide(hm, cv::max(w, 1e-6), hm);
-    }
-    for (int y = roi.y; y < roi.y + roi.height; ++y)
-      for (int x = roi.x; x < roi.x + roi.width; ++x)
-        if (core_region.at<std::uint8_t>(y, x)) hmax = std::max(hmax, static_cast<double>(hm.at<float>(y - roi.y, x - roi.x)));
-  }
-  r.max_height_m = hmax;
-  r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
 
-    ms_integrate = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
-  };
-  auto prism = [&] {
-    const auto t_start = std::chrono::steady_clock::now();
-  // Cross-check: prisms over a Delaunay triangulation of the measured
-  // points projected on the reference plane; triangles longer than
-  // prism_max_edge x stride x GSD bridge a gap and are dropped.
-  {
-      struct Pt {
-      double x, y, h, z;  // plane coordinates, height, depth (for the local GSD)
-    };
-    std::vector<Pt> pts;
-    double minx = 1e9, miny = 1e9, maxx = -1e9, maxy = -1e9;
-    const int s = std::max(1, p.prism_stride);
-    for (int y = 0; y < H; y += s)
-      for (int x = 0; x < W; x += s) {
-        if (!region.at<std::uint8_t>(y, x) || !std::isfinite(z_load.at(x, y))) continue;
-        const Eigen::Vector3d P = static_cast<double>(z_load.at(x, y)) * ray(x, y);
-        const double px = e1.dot(P), py = e2.dot(P);
-        const double h = r.floor.height_of(P) - tare_at(px, py);
-        pts.push_back({px, py, h, P.z()});
-        minx = std::min(minx, pts.back().x);
-        maxx = std::max(maxx, pts.back().x);
-        miny = std::min(miny, pts.back().y);
-        maxy = std::max(maxy, pts.back().y);
-      }
-    if (pts.size() >= 3) {
-      // a triangle bridges a gap when an edge is longer than prism_max_edge
-      // point spacings at its own depth (the spacing grows with distance)
-      const double edge_per_m = p.prism_max_edge * s / f;
-      // Subdiv2D wants float coordinates in a rectangle: work in millimetres
-      // relative to the bounding box.
-      const double scale = 1000.0;
-      cv::Subdiv2D sub(cv::Rect(-2, -2, static_cast<int>((maxx - minx) * scale) + 5, static_cast<int>((maxy - miny) * scale) + 5));
-      // The triangle list gives corner coordinates; each is mapped back to
-      // its point through the exact coordinates it was inserted with (a
-      // point landing on an earlier one is that one).
-      auto key = [](float x, float y) {
-        std::uint32_t a, b;
-        std::memcpy(&a, &x, 4);
-        std::memcpy(&b, &y, 4);
-        return std::uint64_t{a} << 32 | b;
-      };
-      std::unordered_map<std::uint64_t, int> index;
-      index.reserve(pts.size());
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        const cv::Point2f q(static_cast<float>((pts[i].x - minx) * scale), static_cast<float>((pts[i].y - miny) * scale));
-        sub.insert(q);
-        index.emplace(key(q.x, q.y), static_cast<int>(i));
-      }
-      std::vector<cv::Vec6f> tris;
-      sub.getTriangleList(tris);  // only triangles inside the rectangle: none touches the virtual frame
-      double pv = 0;
-      for (const auto& t : tris) {
-        int id[3];
-        bool ok = true;
-        for (int k = 0; k < 3 && ok; ++k) {
-          const auto it = index.find(key(t[2 * k], t[2 * k + 1]));
-          ok = it != index.end();
-          id[k] = ok ? it->second : 0;
-        }
-        if (!ok) continue;
-        const Pt &a = pts[static_cast<std::size_t>(id[0])], &b = pts[static_cast<std::size_t>(id[1])], &c = pts[static_cast<std::size_t>(id[2])];
-        const double l1 = std::hypot(a.x - b.x, a.y - b.y), l2 = std::hypot(b.x - c.x, b.y - c.y), l3 = std::hypot(c.x - a.x, c.y - a.y);
-        if (std::max({l1, l2, l3}) > edge_per_m * std::max({a.z, b.z, c.z})) continue;
-        const double ar = 0.5 * std::fabs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
-        pv += ar * (a.h + b.h + c.h) / 3.0;  // the exact prism under a planar top
-      }
-      r.volume_prism_m3 = pv;
-    }
-  }
-    ms_prism = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
-  };
+  // The integral and the prism cross-check read the same inputs: side by side.
+  Integral s;
+  double ms_integrate = 0, ms_prism = 0;
   ex.run(2, [&](int k) {
-    if (k == 0)
-      integrate();
-    else
-      prism();
+    const auto t_start = std::chrono::steady_clock::now();
+    if (k == 0) {
+      s = integrate(rect, r.floor, reg, z_load, z_filled, z_ref);
+      r.max_height_m = max_height(rect, r.floor, reg, z_filled, grid);
+    } else {
+      r.volume_prism_m3 = prism_volume(rect, r.floor, reg, z_load, grid, p);
+    }
+    (k == 0 ? ms_integrate : ms_prism) = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   });
+  r.volume_m3 = s.volume;
+  r.footprint_area_m2 = s.area;
+  r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
   r.times.emplace_back("integrate", ms_integrate);
   r.times.emplace_back("prism", ms_prism);
-  (void)stamp(r, "integrate+prism", t0);
+  t0 = stamp(r, "integrate+prism", t0);
+
+  const double unseen = unmeasured_edge_bound(rect, contact, r.height, z_ref, p);
+  r.uncertainty = volume_uncertainty(rect, s, skirt_tail_bound(rect, r.skirt, h_cam), unseen, r.noise, p);
+  r.volume_u_m3 = r.uncertainty.expanded_m3;
+  if (unseen > p.max_unmeasured_share * std::fabs(r.volume_m3)) r.inconsistent |= kUnmeasuredContact;
+  const double prism_u = 2.0 * p.prism_rel_u * std::fabs(r.volume_m3);
+  if (std::fabs(r.volume_prism_m3 - r.volume_m3) > std::hypot(r.volume_u_m3, prism_u)) r.inconsistent |= kPrismDisagrees;
+  (void)f;
+  (void)stamp(r, "uncertainty", t0);
+  r.region = std::move(reg.region);
   return r;
 }
 

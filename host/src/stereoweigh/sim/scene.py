@@ -42,6 +42,16 @@ class Rig:
     k2: float = 0.01
     gain_right: float = 1.04
     led_offset_m: float = 0.06     # LEDs beside the lenses
+    # principal points' offsets from the centre (px), left and right
+    pp_left: tuple = (3.0, -2.0)
+    pp_right: tuple = (-4.0, 1.5)
+    k1_right_scale: float = 1.05   # the right lens's k1 relative to the left's
+    # light: exposure relative to the floor at the camera's height, ambient
+    # light (relative to the LEDs at that distance), vignetting (relative
+    # fall-off at the frame's corner, cos^4-like)
+    exposure: float = 1.0
+    ambient: float = 0.0
+    vignetting: float = 0.0
 
 
 @dataclass
@@ -204,11 +214,12 @@ class Camera:
 
 
 def make_rig(rig: Rig):
-    K1 = np.array([[rig.f_px, 0, rig.width / 2 - 0.5 + 3.0], [0, rig.f_px, rig.height / 2 - 0.5 - 2.0], [0, 0, 1]])
+    (pl_x, pl_y), (pr_x, pr_y) = rig.pp_left, rig.pp_right
+    K1 = np.array([[rig.f_px, 0, rig.width / 2 - 0.5 + pl_x], [0, rig.f_px, rig.height / 2 - 0.5 + pl_y], [0, 0, 1]])
     fr = rig.f_px * rig.f_right_scale
-    K2 = np.array([[fr, 0, rig.width / 2 - 0.5 - 4.0], [0, fr, rig.height / 2 - 0.5 + 1.5], [0, 0, 1]])
+    K2 = np.array([[fr, 0, rig.width / 2 - 0.5 + pr_x], [0, fr, rig.height / 2 - 0.5 + pr_y], [0, 0, 1]])
     D1 = np.array([rig.k1, rig.k2, 0, 0, 0])
-    D2 = np.array([rig.k1 * 1.05, rig.k2, 0, 0, 0])
+    D2 = np.array([rig.k1 * rig.k1_right_scale, rig.k2, 0, 0, 0])
     # camera looking straight down: x_cam = X, y_cam = -Y, z_cam = -Z
     down = np.array([[1, 0, 0], [0, -1, 0], [0, 0, -1]], float)
     mount = _rot("x", rig.tilt_deg) @ _rot("z", rig.roll_deg)  # rig -> world
@@ -227,8 +238,9 @@ def make_rig(rig: Rig):
     return left, right, {"K1": K1, "D1": D1, "K2": K2, "D2": D2, "R": R, "T": T}
 
 
-def _cast(cam: Camera, surf: Grid, u, v, zmax):
-    """World points where the rays of raw pixels (u, v) first meet the height grid."""
+def _cast(cam: Camera, surf: Grid, u, v, zmax, zmin=0.0):
+    """World points where the rays of raw pixels (u, v) first meet the height grid, which lies
+    between zmin and zmax (a floor that sags below z = 0 is marched to, not cut at 0)."""
     # float32 throughout (a hit resolves to ~0.2 um at 2.5 m) and the grid's
     # coordinates as a + t * b: the march samples every pixel ~90 times
     d = cam.rays(u, v).astype(np.float32)
@@ -241,9 +253,9 @@ def _cast(cam: Camera, surf: Grid, u, v, zmax):
     def gap(t):  # height of the ray above the surface at parameter t
         return (C[2] + t * dz) - surf.sample_cells(au + t * bu, av + t * bv)
 
-    # ray enters the slab z <= zmax at t0, reaches the floor (z = 0) at t1
+    # ray enters the slab z <= zmax at t0, leaves it (z = zmin) at t1
     t0 = np.maximum((C[2] - np.float32(zmax)) / -dz, np.float32(0))
-    t1 = C[2] / -dz
+    t1 = (C[2] - np.float32(zmin)) / -dz
     span = t1 - t0
     n = 64
     prev_t, prev_gap = t0, gap(t0)
@@ -270,13 +282,15 @@ def render(cam: Camera, other: Camera, surf: Grid, floor: Grid, stones: Grid, ma
            gain: float, rng, ss: int = 2):
     H, W = rig.height, rig.width
     zmax = float(surf.z.max()) + 0.01
+    lowest = float(surf.z.min())
+    zmin = 0.0 if lowest >= 0 else lowest - 0.01  # 0 for floors that never sag below it (the catalogue's)
     acc = np.zeros((H, W), np.float32)
     vv, uu = np.mgrid[0:H, 0:W].astype(np.float32)
     # the two LEDs, beside the lenses of this rig
     leds = [cam.C + np.array([0, rig.led_offset_m, 0]), other.C + np.array([0, -rig.led_offset_m, 0])]
     for oy in (np.arange(ss) + 0.5) / ss - 0.5:
         for ox in (np.arange(ss) + 0.5) / ss - 0.5:
-            P = _cast(cam, surf, uu + ox, vv + oy, zmax)
+            P = _cast(cam, surf, uu + ox, vv + oy, zmax, zmin)
             x, y = P[..., 0].astype(np.float32), P[..., 1].astype(np.float32)
             e = surf.cell
             nxv = -(surf.sample(x + e, y) - surf.sample(x - e, y)) / (2 * e)
@@ -290,9 +304,14 @@ def render(cam: Camera, other: Camera, surf: Grid, floor: Grid, stones: Grid, ma
                 l = L - P
                 dist2 = (l**2).sum(-1)
                 shade += np.clip((nrm * l).sum(-1) / np.sqrt(dist2), 0, None) / dist2
+            if rig.ambient > 0:
+                shade += rig.ambient / rig.height_m**2
             acc += albedo * shade
     acc /= ss * ss
-    img = acc * gain * (140.0 * rig.height_m**2)  # exposure set for the floor at the camera's height
+    img = acc * gain * rig.exposure * (140.0 * rig.height_m**2)  # exposure set for the floor at the camera's height
+    if rig.vignetting > 0:
+        r2 = ((uu - W / 2) ** 2 + (vv - H / 2) ** 2) / ((W / 2) ** 2 + (H / 2) ** 2)
+        img = img * (1 - rig.vignetting * r2)
     img = img + rng.normal(0, 1, img.shape) * np.sqrt(np.clip(img, 0, None) * 0.05 + 1.0)
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
@@ -308,11 +327,18 @@ def write_calib(path: pathlib.Path, rig: Rig, cal: dict):
 
 
 def generate(spec: SceneSpec, out: pathlib.Path, density_kg_m3: float | None = 1550.0, ss: int = 2) -> dict:
+    return render_scene(spec, build_surfaces(spec), out, density_kg_m3, ss)
+
+
+def render_scene(spec, surfaces, out: pathlib.Path, density_kg_m3: float | None = 1550.0, ss: int = 2,
+                 extra_truth=None) -> dict:
+    """Render the tare and load pairs of `surfaces` (tare, load, floor albedo, stone albedo, material mask)
+    through `spec.rig` into a scene folder; `extra_truth(tare, load, left, right)` adds fields to truth.json."""
     out = pathlib.Path(out)
     (out / "tare").mkdir(parents=True, exist_ok=True)
     (out / "load").mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(spec.seed + 77)
-    tare, load, floor, stones, matmask = build_surfaces(spec)
+    tare, load, floor, stones, matmask = surfaces
     left, right, cal = make_rig(spec.rig)
     empty = Grid(matmask.x0, matmask.y0, matmask.cell, np.zeros_like(matmask.z))
     for name, surf, mm in (("tare", tare, empty), ("load", load, matmask)):
@@ -321,9 +347,11 @@ def generate(spec: SceneSpec, out: pathlib.Path, density_kg_m3: float | None = 1
             cv2.imwrite(str(out / name / f"{side}.png"), img)
     write_calib(out / "calib.yml", spec.rig, cal)
     t = truth(tare, load)
+    if extra_truth:
+        t.update(extra_truth(tare, load, left, right))
     if density_kg_m3:
         t["density_kg_m3"] = density_kg_m3
         t["mass_kg"] = t["volume_m3"] * density_kg_m3
-    t["spec"] = {**asdict(spec), "rig": asdict(spec.rig)}
+    t["spec"] = asdict(spec)
     (out / "truth.json").write_text(json.dumps(t, indent=1))
     return t

@@ -16,6 +16,10 @@ struct StereoCalibration {
   CameraModel left, right;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d T = Eigen::Vector3d::Zero();
+  // Optional (FORMATS.md): standard deviations the calibration tool
+  // propagated to the rectified focal length and the baseline; 0 when the
+  // file does not state them.
+  double f_rect_std_px = 0, baseline_std_m = 0;
 };
 
 // Throws Error(kIo) when the file cannot be read, Error(kFormat) naming the

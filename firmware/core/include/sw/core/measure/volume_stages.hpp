@@ -1,0 +1,144 @@
+#pragma once
+// The stages of measure_volume, each a function of its inputs so that each
+// can be tested on its own (tests/unit/test_volume_stages.cpp). The order:
+// reference, measurable area, excess over the reference, noise floor,
+// region, fill, integral (+ prism), uncertainty, gates.
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sw/core/geometry/rectification.hpp"
+#include "sw/core/image/plane.hpp"
+#include "sw/core/measure/measurable.hpp"
+#include "sw/core/measure/plane_fit.hpp"
+
+namespace sw::core {
+
+// Depth along each rectified ray (+inf unknown) from a disparity map.
+[[nodiscard]] Plane<float> depth_from(const Disparity& d, double fb);
+
+// The disparity excess of the load over the reference, fB/z_load - fB/z_ref
+// (pixels; +inf where the load is unknown or the pixel not measurable),
+// and its box mean over (2 r + 1)^2 pixels (+inf where fewer than half of
+// the window is known). Sums in double, in a fixed order: the same bits on
+// every platform.
+struct Excess {
+  Plane<float> raw, smooth;
+};
+[[nodiscard]] Excess excess_over_reference(const Plane<float>& z_load, const Plane<float>& z_ref, const Gray8& measurable,
+                                           double fb, int radius);
+
+// The scene's own noise floor, from its empty parts: the peak of the
+// smoothed excess nearest zero is where the empty floor sits (offset, 0 on
+// a consistent tare), and the spread below it, where no material can be,
+// is the noise (robust sigma, 1.4826 x median absolute deviation of the
+// values below the peak). No height of the material enters it.
+struct NoiseFloor {
+  double offset_px = 0;        // where the empty floor sits on the reference
+  double sigma_px = 0;         // noise of the smoothed excess
+  double sigma_raw_px = 0;     // noise of the per-pixel excess
+  double empty_fraction = 0;   // measurable known pixels within 3 sigma of the offset
+  double below_fraction = 0;   // measurable known pixels more than below_k sigma under it
+  bool found = false;          // a peak within max_offset_px of zero
+};
+struct NoiseFloorParams {
+  double search_px = 1.0;      // the empty floor is looked for within this of zero
+  double bin_px = 0.005;       // histogram bin of the peak search
+  double below_k = 8.0;        // "below the reference": further under the floor than this many sigma
+  double min_sigma_px = 0.004; // a noise floor is never taken below this (quantisation of the refinement)
+};
+[[nodiscard]] NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p);
+
+// Material region: connected pixels whose smoothed excess is significant
+// against the noise floor (above offset + low_k sigma), kept when they hold
+// a seed (above offset + seed_k sigma) and at least min_px pixels; enclosed
+// holes closed; `core` is that, `region` it widened by margin_px.
+// A component that is false matches rather than material (a matcher's
+// confident nonsense at a frame's corner, a strip that does not match) has
+// pixels far under the reference, which material never has, and pixels
+// that jump from their neighbourhood's mean by more than a pixel of
+// disparity (a stone's relief is a few tenths at most): one with more than
+// false_share of such pixels (below offset - false_k sigma_raw, or jumping
+// by false_jump_px) is dropped from the region and counted in `false_px`.
+struct RegionParams {
+  double low_k = 5.0, seed_k = 10.0;
+  double false_k = 8.0, false_share = 0.05, false_jump_px = 1.0;
+  double min_threshold_px = 0.02;  // never below the sub-pixel refinement's bias bound x 2
+  int min_px = 64, margin_px = 3;
+};
+struct Region {
+  Gray8 core, region;
+  double low_px = 0, seed_px = 0;
+  long core_px = 0, region_px = 0;
+  long false_px = 0;  // pixels of components dropped as false matches
+};
+[[nodiscard]] Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p);
+
+// The skirt: rings of one pixel around the core (8-connected, over
+// measurable pixels only) are added while their mean excess stands above
+// the floor: mean - offset > z sigma_ring, sigma_ring = sigma_raw
+// sqrt(corr^2 / n) (errors correlated over corr x corr pixels). A ring of a
+// few thousand pixels resolves hundredths of a pixel where a single pixel
+// resolves tenths, so a low skirt counts down to the scene's noise floor,
+// whatever the pile's height. `region` becomes the core with its significant
+// rings (at least margin_px of them).
+struct SkirtParams {
+  double z = 2.0;        // significance of a ring's mean
+  int patience = 3;      // rings in a row below it end the skirt
+  int max_rings = 400;
+  int corr_px = 7;       // as MeasureParams::noise_corr_px
+  // A ring's mean must also exceed this: below the sub-pixel refinement's
+  // bias bound a skirt cannot be told from the floor's own bias (rings of
+  // tens of thousands of pixels would otherwise grow over the whole floor).
+  double min_mean_px = 0.01;
+};
+struct Skirt {
+  int rings = 0;                    // significant rings added
+  double last_mean_px = 0;          // mean excess of the last significant ring (above the offset)
+  double decay_rings = 0;           // e-folding length of the ring means, rings (0: not measured)
+  long last_ring_px = 0;            // pixels of the ring after the last significant one
+  double detect_px = 0;             // what a ring there could hide: z sigma_ring
+};
+[[nodiscard]] Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, int margin_px,
+                               const SkirtParams& p, Region& reg);
+
+// Where the region's outline meets what the box cannot measure (the frame's
+// edge, the unmeasured band): contact pixels of `core` with a 4-neighbour
+// outside the measurable area, against all outline pixels.
+struct Contact {
+  long outline_px = 0, contact_px = 0;
+  double contact_fraction() const { return outline_px ? static_cast<double>(contact_px) / static_cast<double>(outline_px) : 0.0; }
+  std::vector<std::pair<int, int>> contact;  // the contact pixels (x, y)
+  std::vector<std::pair<int, int>> outline;  // every outline pixel
+};
+[[nodiscard]] Contact region_contact(const Gray8& core, const Gray8& measurable);
+
+// Standard uncertainties (m^3) of the volume, by component, and the
+// expanded uncertainty U = 2 sqrt(sum u^2) (GUM, k = 2).
+struct Uncertainty {
+  std::vector<std::pair<std::string, double>> components;
+  double expanded_m3 = 0;
+};
+void add_component(Uncertainty& u, const std::string& name, double standard_m3);
+
+// Why a result is not published as valid: each reason a bit.
+enum Inconsistency : std::uint32_t {
+  kUnmeasuredContact = 1u << 0,   // the region reaches the unmeasured area or the frame's edge
+  kPrismDisagrees = 1u << 1,      // grid integral and prism sum beyond their combined uncertainty
+  kFloorOffset = 1u << 2,         // the empty floor is not on the reference (tare from another scene, moved box)
+  kNoEmptyFloor = 1u << 3,        // no empty floor in view to check the reference against
+  kBelowReference = 1u << 4,      // surface under the reference: false matches
+  kNoisy = 1u << 5,               // the scene's noise floor is beyond what the box stands behind
+  kCameraHeight = 1u << 6,        // the reference's distance disagrees with the declared mount
+};
+struct ReasonText {
+  Inconsistency bit;
+  const char* name;
+  const char* text;
+};
+// One row per bit, in bit order (names for the JSON, the event log and the docs).
+[[nodiscard]] const std::vector<ReasonText>& inconsistency_table();
+[[nodiscard]] std::vector<std::string> reason_names(std::uint32_t bits);
+
+}  // namespace sw::core

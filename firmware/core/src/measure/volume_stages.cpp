@@ -1,0 +1,365 @@
+#include "sw/core/measure/volume_stages.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstdlib>
+
+namespace sw::core {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Box sums of value and count along rows, then columns: (2r + 1)^2 windows
+// clipped at the frame, in double and in a fixed order.
+Plane<float> box_mean(const Plane<float>& v, int r) {
+  const int W = v.width(), H = v.height();
+  std::vector<double> sum(static_cast<std::size_t>(W) * H), cnt(sum.size());
+  std::vector<double> ps(static_cast<std::size_t>(W) + 1), pc(ps.size());
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const float a = v.at(x, y);
+      const bool ok = std::isfinite(a);
+      ps[static_cast<std::size_t>(x) + 1] = ps[static_cast<std::size_t>(x)] + (ok ? a : 0.0);
+      pc[static_cast<std::size_t>(x) + 1] = pc[static_cast<std::size_t>(x)] + (ok ? 1.0 : 0.0);
+    }
+    for (int x = 0; x < W; ++x) {
+      const auto lo = static_cast<std::size_t>(std::max(0, x - r)), hi = static_cast<std::size_t>(std::min(W, x + r + 1));
+      sum[static_cast<std::size_t>(y) * W + x] = ps[hi] - ps[lo];
+      cnt[static_cast<std::size_t>(y) * W + x] = pc[hi] - pc[lo];
+    }
+  }
+  Plane<float> out(W, H);
+  const double need = 0.5 * (2 * r + 1) * (2 * r + 1);
+  std::vector<double> cs(static_cast<std::size_t>(H) + 1), cc(cs.size());
+  for (int x = 0; x < W; ++x) {
+    for (int y = 0; y < H; ++y) {
+      cs[static_cast<std::size_t>(y) + 1] = cs[static_cast<std::size_t>(y)] + sum[static_cast<std::size_t>(y) * W + x];
+      cc[static_cast<std::size_t>(y) + 1] = cc[static_cast<std::size_t>(y)] + cnt[static_cast<std::size_t>(y) * W + x];
+    }
+    for (int y = 0; y < H; ++y) {
+      const auto lo = static_cast<std::size_t>(std::max(0, y - r)), hi = static_cast<std::size_t>(std::min(H, y + r + 1));
+      const double n = cc[hi] - cc[lo];
+      out.at(x, y) = std::isfinite(v.at(x, y)) && n >= need ? static_cast<float>((cs[hi] - cs[lo]) / n) : kInf;
+    }
+  }
+  return out;
+}
+
+// Robust sigma of the values below `centre` (one side of the peak).
+double sigma_below(const Plane<float>& m, double centre, double span, std::size_t stride) {
+  std::vector<double> dev;
+  std::size_t k = 0;
+  for (int y = 0; y < m.height(); ++y)
+    for (int x = 0; x < m.width(); ++x) {
+      const float a = m.at(x, y);
+      if (!std::isfinite(a) || a >= centre || a < centre - span) continue;
+      if (k++ % stride == 0) dev.push_back(centre - a);
+    }
+  return 1.4826 * median_of(std::move(dev));
+}
+
+}  // namespace
+
+Plane<float> depth_from(const Disparity& d, double fb) {
+  Plane<float> z(d.width(), d.height());
+  for (int y = 0; y < d.height(); ++y)
+    for (int x = 0; x < d.width(); ++x) {
+      const float v = d.at(x, y);
+      z.at(x, y) = std::isfinite(v) && v > 0.5f ? static_cast<float>(fb / v) : kInf;
+    }
+  return z;
+}
+
+Excess excess_over_reference(const Plane<float>& z_load, const Plane<float>& z_ref, const Gray8& measurable,
+                             double fb, int radius) {
+  const int W = z_load.width(), H = z_load.height();
+  Excess e;
+  e.raw.reset(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float zl = z_load.at(x, y), zr = z_ref.at(x, y);
+      const bool ok = measurable.at(x, y) && std::isfinite(zl) && std::isfinite(zr) && zr > 0;
+      e.raw.at(x, y) = ok ? static_cast<float>(fb / zl - fb / zr) : kInf;
+    }
+  e.smooth = radius > 0 ? box_mean(e.raw, radius) : box_mean(e.raw, 0);
+  return e;
+}
+
+NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
+  NoiseFloor nf;
+  const Plane<float>& s = e.smooth;
+  const int bins = std::max(8, static_cast<int>(2 * p.search_px / p.bin_px));
+  std::vector<double> hist(static_cast<std::size_t>(bins), 0.0);
+  long known = 0;
+  for (int y = 0; y < s.height(); ++y)
+    for (int x = 0; x < s.width(); ++x) {
+      const float a = s.at(x, y);
+      if (!std::isfinite(a)) continue;
+      ++known;
+      const double u = (a + p.search_px) / p.bin_px;
+      if (u >= 0 && u < bins) hist[static_cast<std::size_t>(u)] += 1;
+    }
+  if (known == 0) return nf;
+  // the peak of the histogram smoothed over 5 bins: the empty floor
+  int best = -1;
+  double best_v = 0;
+  for (int b = 2; b + 2 < bins; ++b) {
+    const double v = hist[static_cast<std::size_t>(b - 2)] + hist[static_cast<std::size_t>(b - 1)] +
+                     hist[static_cast<std::size_t>(b)] + hist[static_cast<std::size_t>(b + 1)] +
+                     hist[static_cast<std::size_t>(b + 2)];
+    if (v > best_v) {
+      best_v = v;
+      best = b;
+    }
+  }
+  if (best < 0 || best_v < 0.01 * static_cast<double>(known)) return nf;  // no floor peak: a tenth of a per cent a bin
+  nf.found = true;
+  const std::size_t stride = 1 + static_cast<std::size_t>(known) / 400000;
+  double centre = -p.search_px + (best + 0.5) * p.bin_px;
+  double sigma = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px, stride));
+  // refine the centre: the median of the values within 3 sigma of it
+  {
+    std::vector<double> near;
+    std::size_t k = 0;
+    for (int y = 0; y < s.height(); ++y)
+      for (int x = 0; x < s.width(); ++x) {
+        const float a = s.at(x, y);
+        if (std::isfinite(a) && std::fabs(a - centre) < 3 * sigma && k++ % stride == 0) near.push_back(a);
+      }
+    if (!near.empty()) centre = median_of(std::move(near));
+  }
+  nf.offset_px = centre;
+  nf.sigma_px = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px, stride));
+  nf.sigma_raw_px = std::max(p.min_sigma_px, sigma_below(e.raw, centre, 2 * p.search_px, stride));
+  long empty = 0, below = 0;
+  for (int y = 0; y < s.height(); ++y)
+    for (int x = 0; x < s.width(); ++x) {
+      const float a = s.at(x, y);
+      if (!std::isfinite(a)) continue;
+      empty += std::fabs(a - centre) < 3 * nf.sigma_px ? 1 : 0;
+      below += a < centre - p.below_k * nf.sigma_px ? 1 : 0;
+    }
+  nf.empty_fraction = static_cast<double>(empty) / static_cast<double>(known);
+  nf.below_fraction = static_cast<double>(below) / static_cast<double>(known);
+  return nf;
+}
+
+Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p) {
+  const Plane<float>& s = e.smooth;
+  const int W = s.width(), H = s.height();
+  Region r;
+  r.low_px = nf.offset_px + std::max(p.min_threshold_px, p.low_k * nf.sigma_px);
+  r.seed_px = nf.offset_px + std::max(2 * p.min_threshold_px, p.seed_k * nf.sigma_px);
+  cv::Mat low(H, W, CV_8U), seed(H, W, CV_8U);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float a = s.at(x, y);
+      low.at<std::uint8_t>(y, x) = std::isfinite(a) && a > r.low_px ? 255 : 0;
+      seed.at<std::uint8_t>(y, x) = std::isfinite(a) && a > r.seed_px ? 255 : 0;
+    }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(low, labels, stats, centroids, 4, CV_32S);
+  std::vector<char> keep(static_cast<std::size_t>(n), 0);
+  std::vector<long> under(static_cast<std::size_t>(n), 0);
+  const double floor_px = nf.offset_px - p.false_k * nf.sigma_raw_px;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const auto l = static_cast<std::size_t>(labels.at<int>(y, x));
+      if (seed.at<std::uint8_t>(y, x)) keep[l] = 1;
+    }
+  // false matches: the raw excess under the floor, counted over each
+  // component grown by the box mean's radius (the smoothing spread them)
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float a = e.raw.at(x, y), sm = e.smooth.at(x, y);
+      const bool rough = std::isfinite(a) && std::isfinite(sm) && std::fabs(a - sm) > p.false_jump_px;
+      if (!std::isfinite(a) || (a >= floor_px && !rough)) continue;
+      // each component within the box mean's reach counts the pixel once
+      int seen[4] = {0, 0, 0, 0}, ns = 0;
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+          const int l = labels.at<int>(yy, xx);
+          if (l == 0 || std::find(seen, seen + ns, l) != seen + ns) continue;
+          if (ns < 4) seen[ns++] = l;
+          ++under[static_cast<std::size_t>(l)];
+        }
+    }
+  for (int l = 1; l < n; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const long area = stats.at<int>(l, cv::CC_STAT_AREA);
+    if (keep[i] && static_cast<double>(under[i]) > p.false_share * static_cast<double>(area)) {
+      keep[i] = 0;
+      r.false_px += area;
+    }
+  }
+  cv::Mat region(H, W, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0 && keep[static_cast<std::size_t>(l)] && stats.at<int>(l, cv::CC_STAT_AREA) >= p.min_px)
+        region.at<std::uint8_t>(y, x) = 255;
+    }
+  {  // close enclosed holes: what a flood from a frame around the image cannot reach (4-connected)
+    cv::Mat outside(H + 2, W + 2, CV_8U, cv::Scalar(255));
+    cv::Mat inner = outside(cv::Rect(1, 1, W, H));
+    cv::bitwise_not(region, inner);
+    cv::floodFill(outside, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+    region.setTo(255, inner);
+  }
+  cv::Mat core = region.clone();
+  if (p.margin_px > 0)
+    cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * p.margin_px + 1, 2 * p.margin_px + 1}));
+  r.core.reset(W, H);
+  r.region.reset(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      r.core.at(x, y) = core.at<std::uint8_t>(y, x) ? 1 : 0;
+      r.region.at(x, y) = region.at<std::uint8_t>(y, x) ? 1 : 0;
+      r.core_px += r.core.at(x, y);
+      r.region_px += r.region.at(x, y);
+    }
+  return r;
+}
+
+Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, int margin_px, const SkirtParams& p,
+                 Region& reg) {
+  const int W = reg.core.width(), H = reg.core.height();
+  Skirt sk;
+  // ring index of every pixel reached (0 = core), breadth first
+  std::vector<std::int32_t> ring(static_cast<std::size_t>(W) * H, -1);
+  std::vector<std::int32_t> front, next;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (reg.core.at(x, y)) {
+        ring[static_cast<std::size_t>(y) * W + x] = 0;
+        front.push_back(y * W + x);
+      }
+  std::vector<double> mean;
+  std::vector<long> count;
+  int below = 0, last_sig = 0;
+  for (int k = 1; k <= p.max_rings && !front.empty(); ++k) {
+    next.clear();
+    double sum = 0;
+    long n = 0, known = 0;
+    for (const std::int32_t q : front) {
+      const int x = q % W, y = q / W;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+          const std::size_t i = static_cast<std::size_t>(yy) * W + xx;
+          if (ring[i] >= 0 || !measurable.at(xx, yy)) continue;
+          ring[i] = k;
+          next.push_back(static_cast<std::int32_t>(i));
+          ++n;
+          const float a = e.raw.at(xx, yy);
+          if (std::isfinite(a)) {
+            sum += a;
+            ++known;
+          }
+        }
+    }
+    std::swap(front, next);
+    const double m = known ? sum / static_cast<double>(known) - nf.offset_px : 0.0;
+    const double sig = std::max(p.min_mean_px / p.z, nf.sigma_raw_px * std::sqrt(static_cast<double>(p.corr_px * p.corr_px) /
+                                                                                static_cast<double>(std::max<long>(1, known))));
+    if (std::getenv("SW_DEBUG_RINGS")) std::fprintf(stderr, "ring %d n %ld mean %.4f sig %.4f\n", k, known, m, sig);
+    mean.push_back(m);
+    count.push_back(n);
+    if (known > 0 && m > p.z * sig) {
+      last_sig = k;
+      below = 0;
+    } else if (++below >= p.patience) {
+      sk.last_ring_px = n;
+      sk.detect_px = p.z * sig;
+      break;
+    }
+    sk.last_ring_px = n;
+    sk.detect_px = p.z * sig;
+  }
+  sk.rings = last_sig;
+  if (last_sig >= 1) {
+    sk.last_mean_px = mean[static_cast<std::size_t>(last_sig - 1)];
+    const double m1 = mean[0];
+    if (last_sig >= 3 && m1 > sk.last_mean_px && sk.last_mean_px > 0)
+      sk.decay_rings = (last_sig - 1) / std::log(m1 / sk.last_mean_px);
+  }
+  const int keep = std::max(last_sig, margin_px);
+  reg.region_px = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::int32_t k = ring[static_cast<std::size_t>(y) * W + x];
+      reg.region.at(x, y) = k >= 0 && k <= keep;
+      reg.region_px += reg.region.at(x, y);
+    }
+  return sk;
+}
+
+Contact region_contact(const Gray8& core, const Gray8& measurable) {
+  Contact c;
+  const int W = core.width(), H = core.height();
+  auto in = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && core.at(x, y); };
+  auto seen = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && measurable.at(x, y); };
+  constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!core.at(x, y)) continue;
+      bool edge = false, touch = !seen(x, y);
+      for (int k = 0; k < 4; ++k) {
+        const int xx = x + kDx[k], yy = y + kDy[k];
+        if (in(xx, yy)) continue;
+        edge = true;
+        touch |= !seen(xx, yy);
+      }
+      if (!edge) continue;
+      ++c.outline_px;
+      c.outline.emplace_back(x, y);
+      if (touch) {
+        ++c.contact_px;
+        c.contact.emplace_back(x, y);
+      }
+    }
+  return c;
+}
+
+void add_component(Uncertainty& u, const std::string& name, double standard_m3) {
+  u.components.emplace_back(name, standard_m3);
+  double s = 0;
+  for (const auto& [n, v] : u.components) s += v * v;
+  u.expanded_m3 = 2.0 * std::sqrt(s);
+}
+
+const std::vector<ReasonText>& inconsistency_table() {
+  static const std::vector<ReasonText> t = {
+      {kUnmeasuredContact, "unmeasured_contact", "the material region reaches the unmeasured area or the frame's edge: part of it is not seen"},
+      {kPrismDisagrees, "prism_disagrees", "the grid integral and the prism sum disagree beyond their combined uncertainty"},
+      {kFloorOffset, "floor_offset", "the empty floor is not on the reference: a tare from another scene, or the box moved"},
+      {kNoEmptyFloor, "no_empty_floor", "no empty floor in view to check the reference against"},
+      {kBelowReference, "below_reference", "part of the surface lies under the reference: false matches"},
+      {kNoisy, "noisy", "the scene's disparity noise is beyond what the box stands behind"},
+      {kCameraHeight, "camera_height", "the reference's distance from the camera disagrees with the declared mount height"},
+  };
+  return t;
+}
+
+std::vector<std::string> reason_names(std::uint32_t bits) {
+  std::vector<std::string> out;
+  for (const auto& r : inconsistency_table())
+    if (bits & r.bit) out.emplace_back(r.name);
+  return out;
+}
+
+}  // namespace sw::core

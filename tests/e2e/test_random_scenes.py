@@ -1,0 +1,90 @@
+"""stereoweighd measure on random installations, seeds drawn at run time.
+
+Each run draws new seeds (printed, and taken from SW_RANDOM_SEEDS when set,
+so a failure can be replayed): a rig, a floor, piles or a hopper, texture
+and light (stereoweigh.sim.random_scene). tools/test renders them ahead
+into build/random-scenes while the C++ suites run. The test sensor is
+720x576 to fit the CI budget; `tools/bench volume` runs the acceptance set
+of 40 on every sensor size.
+
+Bounds, the volume issue's: on results published as valid, |volume error|
+<= 1 % each and <= 0.3 % in the median, |error| <= U (k = 2) on all but
+one in twenty, camera height within 0.5 %; a result whose region reaches
+the unmeasured area is never published as valid.
+"""
+
+import concurrent.futures as cf
+import json
+import os
+import secrets
+import statistics
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+from stereoweigh.sim import random_scene
+
+OUT = ROOT / "build" / "random-scenes"
+N = int(os.environ.get("SW_RANDOM_SCENE_COUNT", "6"))
+TEST_SENSORS = ((720, 576),)
+
+
+def seeds():
+    given = os.environ.get("SW_RANDOM_SEEDS", "").split()
+    return [int(s) for s in given] if given else [secrets.randbelow(2**31) for _ in range(N)]
+
+
+def render(seed):
+    d = OUT / f"seed-{seed}"
+    if not (d / "truth.json").exists():
+        random_scene.generate_random(seed, d, sensors=TEST_SENSORS)
+    return d
+
+
+@pytest.fixture(scope="module")
+def results(daemon):
+    s = seeds()
+    print(f"\nrandom scene seeds: SW_RANDOM_SEEDS='{' '.join(map(str, s))}'")
+    with cf.ProcessPoolExecutor(2) as ex:
+        dirs = list(ex.map(render, s))
+    out = {}
+    for seed, d in zip(s, dirs):
+        p = subprocess.run([str(daemon), "measure", str(d), "--json"], capture_output=True, text=True)
+        assert p.returncode == 0, (seed, p.stderr)
+        out[seed] = (json.loads(p.stdout), json.loads((d / "truth.json").read_text()))
+    return out
+
+
+def err(m, t):
+    return 100.0 * (m["volume_m3"] / t["volume_m3"] - 1.0)
+
+
+def test_valid_results_are_within_the_volume_targets(results):
+    rows = []
+    for seed, (m, t) in results.items():
+        rows.append(f"{seed}: {t['random']['kind']} {'valid' if m['valid'] else 'NOT valid ' + ','.join(m['inconsistent'])}"
+                    f" err {err(m, t):+.2f} % U {100 * m['volume_u_m3'] / t['volume_m3']:.2f} %")
+    print("\n" + "\n".join(rows))
+    valid = {s: err(m, t) for s, (m, t) in results.items() if m["valid"]}
+    assert valid, "no result was valid"
+    assert max(abs(e) for e in valid.values()) <= 1.0, valid
+    assert statistics.median(abs(e) for e in valid.values()) <= 0.3, valid
+
+
+def test_the_uncertainty_covers_the_error(results):
+    over = [s for s, (m, t) in results.items() if m["valid"] and abs(m["volume_m3"] - t["volume_m3"]) > m["volume_u_m3"]]
+    assert len(over) <= max(0, len(results) // 20), over  # 38 of 40 in the acceptance set
+
+
+def test_camera_height_is_within_half_a_per_cent(results):
+    for seed, (m, t) in results.items():
+        assert abs(m["camera_height_m"] / t["camera_height_m"] - 1) <= 0.005, (seed, m["camera_height_m"], t["camera_height_m"])
+
+
+def test_material_out_of_view_is_never_valid(results):
+    for seed, (m, t) in results.items():
+        unseen = 1 - t["volume_in_view_m3"] / t["volume_m3"]
+        if unseen > 0.01:  # more than 1 % of the material is out of either camera's view
+            assert not m["valid"], seed
+            assert "unmeasured_contact" in m["inconsistent"] and m["validity"] < 1, seed

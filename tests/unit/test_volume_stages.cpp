@@ -1,0 +1,222 @@
+// The stages of measure_volume on constructed inputs whose answers are known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "sw/core/measure/measurable.hpp"
+#include "sw/core/measure/volume.hpp"
+#include "sw/core/measure/volume_stages.hpp"
+
+namespace sw::core {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+Rectification rig(int W, int H, double f, double B) {
+  Rectification r;
+  r.width = W;
+  r.height = H;
+  r.f = f;
+  r.cx = (W - 1) / 2.0;
+  r.cy = (H - 1) / 2.0;
+  r.baseline = B;
+  return r;
+}
+
+Plane3 floor_at(double h) {
+  Plane3 p;
+  p.n = {0, 0, -1};
+  p.c = -h;
+  return p;
+}
+
+TEST(Measurable, TheBandAtTheLeftEdgeFollowsTheNearEndOfTheWorkingRange) {
+  const Rectification r = rig(200, 40, 100.0, 0.1);  // floor at 1 m: d = 10 px
+  ViewCoverage cov;
+  cov.border_px = 2;
+  // working range up to 0.5 m above the floor: d = 10 / 0.5 = 20 px at the near end
+  const Gray8 m = measurable_area(r, cov, floor_at(1.0), {0.5, 0.0}, 200, 40);
+  for (int x = 0; x < 200; ++x) {
+    const bool want = x - 20 >= 2 && x >= 2 && x < 198;
+    EXPECT_EQ(m.at(x, 20) != 0, want) << x;
+  }
+  EXPECT_EQ(m.at(100, 0), 0);  // the border rows
+  EXPECT_EQ(m.at(100, 1), 0);
+  EXPECT_NE(m.at(100, 2), 0);
+  // a wider range widens the band: 0.8 m above -> d = 50 px
+  const Gray8 wide = measurable_area(r, cov, floor_at(1.0), {0.8, 0.0}, 200, 40);
+  EXPECT_EQ(wide.at(51, 20), 0);
+  EXPECT_NE(wide.at(53, 20), 0);  // (52 sits on the edge, where 1 - 0.8 rounds)
+}
+
+TEST(Measurable, PixelsOutsideEitherRawFrameAreNotMeasurable) {
+  const Rectification r = rig(100, 20, 100.0, 0.1);
+  ViewCoverage cov;
+  cov.border_px = 0;
+  cov.outside_left.reset(100, 20);
+  cov.outside_right.reset(100, 20);
+  cov.outside_left.at(60, 10) = 1;
+  cov.outside_right.at(40, 10) = 1;  // the match of x = 50 at the floor (d = 10)
+  const Gray8 m = measurable_area(r, cov, floor_at(1.0), {0.0, 0.0}, 100, 20);
+  EXPECT_EQ(m.at(60, 10), 0);
+  EXPECT_EQ(m.at(50, 10), 0);
+  EXPECT_EQ(m.at(49, 10), 0);  // its match's pair (39, 40) holds 40 too
+  EXPECT_NE(m.at(48, 10), 0);
+  EXPECT_NE(m.at(51, 10), 0);
+  EXPECT_NEAR(set_fraction(m), 1.0 - (10.0 * 20 + 3) / 2000.0, 1e-12);  // 10 columns of x - d < 0, 3 pixels
+}
+
+// A floor of excess noise sigma with a block of material: the noise floor
+// comes out at sigma whatever the material's share of the view.
+Excess noisy_floor(int W, int H, double sigma, double offset, double material_share, double material_px,
+                   std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, sigma);
+  Excess e;
+  e.raw.reset(W, H);
+  const int mx = static_cast<int>(material_share * W);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) e.raw.at(x, y) = static_cast<float>(offset + n(rng) + (x < mx ? material_px : 0.0));
+  Plane<float> s(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) s.at(x, y) = e.raw.at(x, y);
+  e.smooth = std::move(s);
+  return e;
+}
+
+TEST(NoiseFloor, SigmaComesFromTheEmptyFloorNotTheMaterial) {
+  for (double share : {0.1, 0.5, 0.9}) {
+    const Excess e = noisy_floor(300, 200, 0.05, 0.0, share, 3.0, 7);
+    const NoiseFloor nf = noise_floor(e, {});
+    ASSERT_TRUE(nf.found) << share;
+    EXPECT_NEAR(nf.sigma_px, 0.05, 0.005) << share;
+    EXPECT_NEAR(nf.offset_px, 0.0, 0.01) << share;
+    EXPECT_NEAR(nf.empty_fraction, 1.0 - share, 0.02) << share;
+    EXPECT_LT(nf.below_fraction, 1e-3);
+  }
+}
+
+TEST(NoiseFloor, AnOffsetFloorIsFoundWhereItIs) {
+  const NoiseFloor nf = noise_floor(noisy_floor(300, 200, 0.03, 0.4, 0.3, 5.0, 3), {});
+  ASSERT_TRUE(nf.found);
+  EXPECT_NEAR(nf.offset_px, 0.4, 0.01);
+  // beyond the search window there is no floor to find
+  const NoiseFloor none = noise_floor(noisy_floor(300, 200, 0.03, 1.6, 0.3, 5.0, 3), {});
+  EXPECT_FALSE(none.found);
+}
+
+TEST(NoiseFloor, FalseMatchesUnderTheReferenceAreCounted) {
+  Excess e = noisy_floor(200, 100, 0.03, 0.0, 0.0, 0.0, 5);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 10; ++x) e.smooth.at(x, y) = -0.9f;  // a strip 5 % of the view far under the floor
+  const NoiseFloor nf = noise_floor(e, {});
+  EXPECT_NEAR(nf.below_fraction, 0.05, 0.002);
+}
+
+TEST(Region, GrowsDownToTheNoiseFloorWithoutAThresholdTiedToThePeak) {
+  // a cone 4 px high over a floor of noise 0.01 px: the region reaches
+  // where the cone is 3 sigma (0.03 px) high, not a fraction of 4 px
+  const int W = 200, H = 200;
+  Excess e;
+  e.raw.reset(W, H);
+  e.smooth.reset(W, H);
+  const double R = 60;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double r = std::hypot(x - 100.0, y - 100.0);
+      e.smooth.at(x, y) = static_cast<float>(std::max(0.0, 4.0 * (1 - r / R)));
+    }
+  NoiseFloor nf;
+  nf.found = true;
+  nf.sigma_px = 0.01;
+  RegionParams rp;
+  rp.margin_px = 0;
+  const Region reg = find_region(e, nf, rp);
+  // the cone is above 0.03 px out to r = R (1 - 0.03 / 4) = 59.55
+  EXPECT_NEAR(static_cast<double>(reg.core_px), M_PI * 59.55 * 59.55, 0.01 * M_PI * 60 * 60);
+  EXPECT_DOUBLE_EQ(reg.low_px, 0.03);
+}
+
+TEST(Region, BlobsWithoutASeedOrTooSmallAreDropped) {
+  Excess e;
+  e.raw.reset(100, 100);
+  e.smooth.reset(100, 100);
+  for (int y = 10; y < 20; ++y)
+    for (int x = 10; x < 20; ++x) e.smooth.at(x, y) = 0.04f;  // above low (0.03) but no seed (0.06)
+  for (int y = 50; y < 54; ++y)
+    for (int x = 50; x < 54; ++x) e.smooth.at(x, y) = 1.0f;   // a seed, 16 px < 64
+  NoiseFloor nf;
+  nf.found = true;
+  nf.sigma_px = 0.01;
+  EXPECT_EQ(find_region(e, nf, {}).core_px, 0);
+}
+
+TEST(Contact, OutlinePixelsNextToTheUnmeasuredAreaAreContact) {
+  Gray8 core(50, 30), meas(50, 30);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 50; ++x) meas.at(x, y) = x >= 10;
+  for (int y = 10; y < 20; ++y)
+    for (int x = 10; x < 20; ++x) core.at(x, y) = 1;  // its left column touches x = 9
+  const Contact c = region_contact(core, meas);
+  EXPECT_EQ(c.outline_px, 36);
+  EXPECT_EQ(c.contact_px, 10);
+  Gray8 inside(50, 30);
+  for (int y = 10; y < 20; ++y)
+    for (int x = 20; x < 30; ++x) inside.at(x, y) = 1;
+  EXPECT_EQ(region_contact(inside, meas).contact_px, 0);
+}
+
+TEST(Uncertainty, ExpandedIsTwiceTheRootSumOfSquares) {
+  Uncertainty u;
+  add_component(u, "a", 3.0);
+  add_component(u, "b", 4.0);
+  EXPECT_DOUBLE_EQ(u.expanded_m3, 10.0);
+  EXPECT_EQ(u.components.size(), 2u);
+}
+
+TEST(Inconsistency, EveryBitHasANameInBitOrder) {
+  const auto& t = inconsistency_table();
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_EQ(t[i].bit, 1u << i);
+  EXPECT_EQ(reason_names(kFloorOffset | kBelowReference), (std::vector<std::string>{"floor_offset", "below_reference"}));
+}
+
+// A flat floor seen by an ideal rig with a box of material; the whole
+// pipeline with exact disparities gives the box's volume, no gate fires,
+// and a tare 2 % nearer (from another scene) is flagged.
+Disparity plane_disparity(const Rectification& r, double h) {
+  Disparity d(r.width, r.height);
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) d.at(x, y) = static_cast<float>(r.f * r.baseline / h);
+  return d;
+}
+
+TEST(MeasureVolume, ABoxOnAFloorAndATareFromAnotherScene) {
+  const Rectification r = rig(320, 240, 300.0, 0.1);
+  const double h = 1.0, top = 0.1;
+  Disparity tare = plane_disparity(r, h), load = plane_disparity(r, h);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n(0.0f, 0.02f);
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      if (x >= 140 && x < 200 && y >= 90 && y < 150) load.at(x, y) = static_cast<float>(r.f * r.baseline / (h - top));
+      load.at(x, y) += n(rng);
+      tare.at(x, y) += n(rng);
+    }
+  MeasureParams p;
+  const MeasureResult m = measure_volume(r, tare, load, p);
+  // 60 x 60 pixels of 1/300 m at 0.9 m, as frustum columns from 0.9 to 1 m
+  const double want = (h * h * h - (h - top) * (h - top) * (h - top)) / (3 * r.f * r.f) * 3600;
+  EXPECT_NEAR(m.volume_m3 / want - 1, 0.0, 0.02);
+  EXPECT_TRUE(m.valid()) << m.inconsistent;
+  EXPECT_GT(m.volume_u_m3, 0.0);
+  EXPECT_NEAR(m.camera_height_m, 1.0, 1e-3);
+  Disparity other = plane_disparity(r, 0.98);
+  const MeasureResult bad = measure_volume(r, other, load, p);
+  EXPECT_FALSE(bad.valid());
+  EXPECT_TRUE(bad.inconsistent & (kFloorOffset | kNoEmptyFloor | kBelowReference)) << bad.inconsistent;
+}
+
+}  // namespace
+}  // namespace sw::core
