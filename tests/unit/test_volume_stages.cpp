@@ -38,17 +38,17 @@ TEST(Measurable, TheBandAtTheLeftEdgeFollowsTheNearEndOfTheWorkingRange) {
   cov.border_px = 2;
   // working range up to 0.5 m above the floor: d = 10 / 0.5 = 20 px at the near end
   const Gray8 m = measurable_area(r, cov, floor_at(1.0), {0.5, 0.0}, 200, 40);
+  const int k = kMeasurableErodePx;  // and k more pixels off every unmeasurable one
   for (int x = 0; x < 200; ++x) {
-    const bool want = x - 20 >= 2 && x >= 2 && x < 198;
+    const bool want = x - 20 >= 2 + k && x < 198 - k;
     EXPECT_EQ(m.at(x, 20) != 0, want) << x;
   }
-  EXPECT_EQ(m.at(100, 0), 0);  // the border rows
-  EXPECT_EQ(m.at(100, 1), 0);
-  EXPECT_NE(m.at(100, 2), 0);
+  EXPECT_EQ(m.at(100, 1 + k), 0);  // the border rows
+  EXPECT_NE(m.at(100, 2 + k), 0);
   // a wider range widens the band: 0.8 m above -> d = 50 px
   const Gray8 wide = measurable_area(r, cov, floor_at(1.0), {0.8, 0.0}, 200, 40);
-  EXPECT_EQ(wide.at(51, 20), 0);
-  EXPECT_NE(wide.at(53, 20), 0);  // (52 sits on the edge, where 1 - 0.8 rounds)
+  EXPECT_EQ(wide.at(51 + k, 20), 0);
+  EXPECT_NE(wide.at(53 + k, 20), 0);  // (52 sits on the edge, where 1 - 0.8 rounds)
 }
 
 TEST(Measurable, PixelsOutsideEitherRawFrameAreNotMeasurable) {
@@ -63,9 +63,14 @@ TEST(Measurable, PixelsOutsideEitherRawFrameAreNotMeasurable) {
   EXPECT_EQ(m.at(60, 10), 0);
   EXPECT_EQ(m.at(50, 10), 0);
   EXPECT_EQ(m.at(49, 10), 0);  // its match's pair (39, 40) holds 40 too
-  EXPECT_NE(m.at(48, 10), 0);
-  EXPECT_NE(m.at(51, 10), 0);
-  EXPECT_NEAR(set_fraction(m), 1.0 - (10.0 * 20 + 3) / 2000.0, 1e-12);  // 10 columns of x - d < 0, 3 pixels
+  const int k = kMeasurableErodePx;
+  EXPECT_EQ(m.at(49 - k, 10), 0);  // within k of an unmeasurable pixel
+  EXPECT_NE(m.at(48 - k, 10), 0);
+  EXPECT_NE(m.at(55, 10), 0);      // 5 from both
+  EXPECT_EQ(m.at(9 + k, 10), 0);   // the band x - d < 0 (x < 10), eroded
+  EXPECT_NE(m.at(10 + k, 10), 0);
+  EXPECT_GT(set_fraction(m), 0.5);
+  EXPECT_LT(set_fraction(m), 0.9);
 }
 
 // A floor of excess noise sigma with a block of material: the noise floor
@@ -117,7 +122,7 @@ TEST(NoiseFloor, FalseMatchesUnderTheReferenceAreCounted) {
 
 TEST(Region, GrowsDownToTheNoiseFloorWithoutAThresholdTiedToThePeak) {
   // a cone 4 px high over a floor of noise 0.01 px: the region reaches
-  // where the cone is 3 sigma (0.03 px) high, not a fraction of 4 px
+  // where the cone is 5 sigma (0.05 px) high, not a fraction of 4 px
   const int W = 200, H = 200;
   Excess e;
   e.raw.reset(W, H);
@@ -134,9 +139,9 @@ TEST(Region, GrowsDownToTheNoiseFloorWithoutAThresholdTiedToThePeak) {
   RegionParams rp;
   rp.margin_px = 0;
   const Region reg = find_region(e, nf, rp);
-  // the cone is above 0.03 px out to r = R (1 - 0.03 / 4) = 59.55
-  EXPECT_NEAR(static_cast<double>(reg.core_px), M_PI * 59.55 * 59.55, 0.01 * M_PI * 60 * 60);
-  EXPECT_DOUBLE_EQ(reg.low_px, 0.03);
+  // the cone is above 0.05 px out to r = R (1 - 0.05 / 4) = 59.25
+  EXPECT_NEAR(static_cast<double>(reg.core_px), M_PI * 59.25 * 59.25, 0.01 * M_PI * 60 * 60);
+  EXPECT_DOUBLE_EQ(reg.low_px, 0.05);
 }
 
 TEST(Region, BlobsWithoutASeedOrTooSmallAreDropped) {
@@ -144,13 +149,72 @@ TEST(Region, BlobsWithoutASeedOrTooSmallAreDropped) {
   e.raw.reset(100, 100);
   e.smooth.reset(100, 100);
   for (int y = 10; y < 20; ++y)
-    for (int x = 10; x < 20; ++x) e.smooth.at(x, y) = 0.04f;  // above low (0.03) but no seed (0.06)
+    for (int x = 10; x < 20; ++x) e.smooth.at(x, y) = 0.07f;  // above low (0.05) but no seed (0.10)
   for (int y = 50; y < 54; ++y)
     for (int x = 50; x < 54; ++x) e.smooth.at(x, y) = 1.0f;   // a seed, 16 px < 64
   NoiseFloor nf;
   nf.found = true;
   nf.sigma_px = 0.01;
   EXPECT_EQ(find_region(e, nf, {}).core_px, 0);
+}
+
+TEST(Skirt, RingsFollowALowSkirtDownToTheNoiseFloor) {
+  // a disc of radius 60 px (the core) with a skirt 0.2 px e^(-k / 10) at k
+  // pixels past it, in noise of 0.05 px: rings of ~400 pixels resolve
+  // 2 x 0.05 sqrt(49 / 400) = 0.035 px, reached at k = 10 ln(0.2 / 0.035) = 17
+  const int W = 240, H = 240;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 0.05);
+  Excess e;
+  e.raw.reset(W, H);
+  e.smooth.reset(W, H);
+  Region reg;
+  reg.core.reset(W, H);
+  reg.region.reset(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double r = std::hypot(x - 120.0, y - 120.0);
+      reg.core.at(x, y) = r <= 60;
+      e.raw.at(x, y) = static_cast<float>((r <= 60 ? 3.0 : 0.2 * std::exp(-(r - 60) / 10)) + n(rng));
+    }
+  Gray8 meas(W, H);
+  meas.fill(1);
+  NoiseFloor nf;
+  nf.found = true;
+  nf.sigma_raw_px = 0.05;
+  const Skirt sk = grow_skirt(e, nf, meas, 3, {}, reg);
+  EXPECT_GE(sk.rings, 13);
+  EXPECT_LE(sk.rings, 22);
+  EXPECT_NEAR(sk.decay_rings, 10.0, 3.0);
+  EXPECT_GT(reg.region_px, reg.core_px);
+  // with no skirt only the margin is added
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (!reg.core.at(x, y)) e.raw.at(x, y) = static_cast<float>(n(rng));
+  EXPECT_LE(grow_skirt(e, nf, meas, 3, {}, reg).rings, 1);
+}
+
+TEST(Region, FalseMatchesAreDroppedAndAStepIsNot) {
+  const int W = 200, H = 100;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> wild(-8.0, 12.0);
+  Excess e;
+  e.raw.reset(W, H);
+  e.smooth.reset(W, H);
+  for (int y = 20; y < 60; ++y)
+    for (int x = 10; x < 50; ++x) e.raw.at(x, y) = static_cast<float>(wild(rng));  // nonsense
+  for (int y = 20; y < 60; ++y)
+    for (int x = 120; x < 180; ++x) e.raw.at(x, y) = 2.0f;  // a plate with sharp edges
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) e.smooth.at(x, y) = std::max(0.0f, e.raw.at(x, y));
+  NoiseFloor nf;
+  nf.found = true;
+  nf.sigma_px = nf.sigma_raw_px = 0.02;
+  const Region reg = find_region(e, nf, {});
+  EXPECT_GT(reg.false_px, 0);
+  EXPECT_EQ(reg.core.at(30, 40), 0);
+  EXPECT_EQ(reg.core.at(150, 40), 1);
+  EXPECT_EQ(reg.core.at(120, 20), 1);  // the plate's corner
 }
 
 TEST(Contact, OutlinePixelsNextToTheUnmeasuredAreaAreContact) {

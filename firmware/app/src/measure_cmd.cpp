@@ -151,6 +151,7 @@ int run(const Options& o) {
   const char* tare_source = "reused";
   if (stored) {
     measurer.set_tare_map(std::move(*stored));
+    measurer.set_tare_image(load_image(scene / "tare" / "left.png"));
   } else {
     measurer.set_tare(tl, tr);
     tare_source = store_tare(scene, key, measurer.tare()) ? "matched, stored" : "matched";
@@ -195,6 +196,7 @@ int run(const Options& o) {
   j["camera_height_reference"] = m.reference;
   j["measurable_fraction"] = m.measurable_fraction;
   j["unmeasured_area_m2"] = m.unmeasured_area_m2;
+  j["unmeasured_changed"] = m.unmeasured_changed;
   j["noise_floor"] = {{"offset_px", m.noise.offset_px}, {"sigma_px", m.noise.sigma_px},
                       {"sigma_raw_px", m.noise.sigma_raw_px}, {"empty_fraction", m.noise.empty_fraction},
                       {"below_fraction", m.noise.below_fraction}};

@@ -130,8 +130,15 @@ core::SphereFit Measurer::fit_reference_sphere(const Measurement& m) const {
   return core::fit_sphere(core::points_of(rect_, m.load_match.disp, &cap));
 }
 
+void Measurer::set_tare_image(const core::Gray8& raw_left) {
+  if (raw_left.width() != rect_.width || raw_left.height() != rect_.height)
+    throw core::Error(core::ErrorCode::kSizeMismatch, "tare image does not fit the calibration");
+  tare_left_ = core::remap(raw_left, map_l_, nullptr);
+}
+
 void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
-  core::Disparity d = disparity(l, r, nullptr, nullptr, nullptr);
+  core::Gray8 rect_l;
+  core::Disparity d = disparity(l, r, &rect_l, nullptr, nullptr);
   // A tare the measurement could not use is refused before it replaces the
   // old one; counted over the region of interest, the part that is measured.
   const double roi_px = (set_.roi[2] - set_.roi[0]) * (set_.roi[3] - set_.roi[1]) * d.width() * d.height();
@@ -143,6 +150,7 @@ void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
                                                        std::to_string(100.0 * static_cast<double>(valid) / roi_px) +
                                                        " % of the region of interest has a disparity");
   tare_ = std::move(d);
+  tare_left_ = std::move(rect_l);
 }
 
 Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const core::Material& material) {
@@ -152,6 +160,11 @@ Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const 
   m.times.emplace_back("disparity", ms(t0));
   t0 = Clock::now();
   m.volume = core::measure_volume(rect_, tare_, d, meas_, &ex_, cov_);
+  if (!tare_left_.empty()) {  // the unmeasured area, seen by the left camera: changed since the tare?
+    const double c = core::unmeasured_image_change(tare_left_, m.rect_left, m.volume.measurable, cov_.outside_left);
+    m.volume.unmeasured_changed = std::max(m.volume.unmeasured_changed, c);
+    if (c > meas_.max_unmeasured_change) m.volume.inconsistent |= core::kUnmeasuredChanged;
+  }
   m.times.emplace_back("measure", ms(t0));
   m.material = material;
   m.mass = core::mass_of(m.volume.volume_m3, material, nullptr);

@@ -51,6 +51,10 @@ class Measurer {
   // A stored tare (its disparity map); throws core::Error(kSizeMismatch)
   // when it does not fit this calibration's rectified frame.
   void set_tare_map(core::Disparity d);
+  // The tare's left image, for the check of the unmeasured area (kept by
+  // set_tare; give it beside a stored map). Without it the check uses the
+  // disparity maps alone.
+  void set_tare_image(const core::Gray8& raw_left);
   // Commissioning: the per-pixel median of several tare pairs (noise and a
   // passing shadow average out), checked like set_tare, and the survey of it.
   core::TareSurvey set_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs);
@@ -75,6 +79,7 @@ class Measurer {
   core::Executor& ex_;
   core::SgmWorkspace ws_;
   core::Disparity tare_;
+  core::Gray8 tare_left_;   // rectified
   core::ViewCoverage cov_;  // which rectified pixels show the raw frames (from the last remap)
 };
 

@@ -74,6 +74,7 @@ INCONSISTENCY_BITS = {
     'below_reference': 4,
     'noisy': 5,
     'camera_height': 6,
+    'unmeasured_changed': 7,
 }
 COMMANDS = {'trigger': 1, 'take_tare': 2, 'clear_faults': 3}
 TEST_FLOAT = 123456.0

@@ -18,6 +18,7 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMaxHeightSigmaPx = 4.5;
+constexpr double kPlaneInlierPx = 0.3;  // the plane fit's inlier band in disparity (see reference_stage)
 
 std::chrono::steady_clock::time_point stamp(MeasureResult& r, const char* name, std::chrono::steady_clock::time_point t0) {
   const auto now = std::chrono::steady_clock::now();
@@ -135,6 +136,33 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
   return {(x - rect.cx) / rect.f, (y - rect.cy) / rect.f, 1.0};
 }
 
+// The declared reference is the lowest extensive plane facing the camera:
+// the floor, or a hopper's bottom, not its rim. When the points under the
+// best plane hold another plane of at least kLowerPlaneShare of the view,
+// parallel to it within kLowerPlaneDeg, that one is the reference (a hopper
+// whose rim shows more than its bottom). Repeated while one is found.
+constexpr double kLowerPlaneShare = 0.05, kLowerPlaneDeg = 5.0;
+
+void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pix,
+                  const PlaneFitParams& pp, Plane3& plane) {
+  for (int level = 0; level < 3; ++level) {
+    std::vector<Eigen::Vector3d> below;
+    std::vector<Eigen::Vector2i> bpix;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (plane.height_of(pts[i]) < -3 * pp.inlier_m) {
+        below.push_back(pts[i]);
+        bpix.push_back(pix[i]);
+      }
+    if (static_cast<double>(below.size()) < kLowerPlaneShare * static_cast<double>(pts.size())) return;
+    PlaneFitParams q = pp;
+    q.min_inlier_fraction = kLowerPlaneShare * static_cast<double>(pts.size()) / static_cast<double>(below.size());
+    Plane3 lower;
+    if (!fit_plane(below, bpix, q, lower)) return;
+    if (std::acos(std::clamp(lower.n.dot(plane.n), -1.0, 1.0)) > kLowerPlaneDeg * M_PI / 180.0) return;
+    plane = lower;
+  }
+}
+
 // Reference plane: fitted to the tare, or to the floor around the material;
 // the tare's holes filled meanwhile. Throws when it cannot be found.
 void reference_stage(const Rectification& rect, const Plane<float>& src, bool has_tare, const MeasureParams& p,
@@ -156,18 +184,31 @@ void reference_stage(const Rectification& rect, const Plane<float>& src, bool ha
     throw Error(ErrorCode::kNoTexture, std::string("too little of the ") + (has_tare ? "tare" : "load") +
                                            " view has a disparity (" + std::to_string(100.0 * static_cast<double>(valid) / seen) +
                                            " %): textureless, dark or out of range");
+  // The inlier band: at least the schema's, and 0.3 px of disparity at the
+  // reference's median depth (a fixed 4 mm is less than the noise at 2.5 m).
+  PlaneFitParams pp = p.plane;
+  {
+    std::vector<double> zs;
+    for (std::size_t i = 0; i < pts.size(); i += 1 + pts.size() / 4096) zs.push_back(pts[i].z());
+    if (!zs.empty()) {
+      std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(zs.size() / 2), zs.end());
+      const double z = zs[zs.size() / 2];
+      pp.inlier_m = std::max(pp.inlier_m, kPlaneInlierPx * z * z / (rect.f * rect.baseline));
+    }
+  }
   bool found = false;
   ex.run(2, [&](int k) {
     if (k == 0)
-      found = fit_plane(pts, pix, p.plane, r.floor);
+      found = fit_plane(pts, pix, pp, r.floor);
     else if (has_tare)
       fill_invalid(z_ref);
   });
   if (!found) throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
+  lowest_plane(pts, pix, pp, r.floor);
   r.camera_height_m = r.floor.distance_to_camera();
   r.tilt_deg = std::acos(std::clamp(-r.floor.n.z(), -1.0, 1.0)) * 180.0 / M_PI;
-  r.reference = has_tare ? "plane fitted to the tare (the floor, or a hopper's bottom)"
-                         : "plane fitted to the floor around the material";
+  r.reference = has_tare ? "the lowest extensive plane of the tare (the floor, or a hopper's bottom)"
+                         : "the plane of the floor around the material";
   if (!has_tare)
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray_of(rect, x, y)));
@@ -469,6 +510,10 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
       ++valid_all;
       r.height.at(x, y) = static_cast<float>(r.floor.n.dot(ray_of(rect, x, y)) * (zl - z_ref.at(x, y)));
     }
+  if (has_tare) {
+    r.unmeasured_changed = unmeasured_change(tare, load, r.measurable, cov.outside_left, p.unmeasured_change_px);
+    if (r.unmeasured_changed > p.max_unmeasured_change) r.inconsistent |= kUnmeasuredChanged;
+  }
   const double seen = p.view_fraction * static_cast<double>(measurable_px);
   if (static_cast<double>(valid_all) < p.min_valid_fraction * seen)
     throw Error(ErrorCode::kNoTexture, "too little of the load view has a disparity (" +
@@ -489,7 +534,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.validity = reg.core_px ? 1.0 - contact.contact_fraction() : 0.0;
   r.threshold_low_m = threshold_height(rect, r.floor, h_cam, reg.low_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
   r.threshold_high_m = threshold_height(rect, r.floor, h_cam, reg.seed_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
-  r.inconsistent = reference_gates(r.noise, r, p);
+  r.inconsistent |= reference_gates(r.noise, r, p);
   t0 = stamp(r, "region", t0);
   r.unmeasured_area_m2 = unmeasured_area(rect, r.measurable, r.floor);
   if (reg.region_px == 0) {

@@ -5,13 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 
 namespace sw::core {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kChangeWindowRadius = 7;  // 15 x 15: a few census windows
 
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -67,6 +66,25 @@ double sigma_below(const Plane<float>& m, double centre, double span, std::size_
       if (k++ % stride == 0) dev.push_back(centre - a);
     }
   return 1.4826 * median_of(std::move(dev));
+}
+
+// A pixel that stands out of its 3 x 3 neighbourhood's median by more than
+// `jump`: an isolated false match. A step (the edge of a plate, the side of
+// a ball) is not one: the median of a pixel at a step is a value of its own
+// side.
+bool spike(const Plane<float>& m, int x, int y, double jump) {
+  float v[9];
+  int n = 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= m.width() || yy >= m.height()) continue;
+      const float a = m.at(xx, yy);
+      if (std::isfinite(a)) v[n++] = a;
+    }
+  if (n < 5) return false;
+  std::nth_element(v, v + n / 2, v + n);
+  return std::fabs(m.at(x, y) - v[n / 2]) > jump;
 }
 
 }  // namespace
@@ -182,9 +200,9 @@ Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p)
   // component grown by the box mean's radius (the smoothing spread them)
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      const float a = e.raw.at(x, y), sm = e.smooth.at(x, y);
-      const bool rough = std::isfinite(a) && std::isfinite(sm) && std::fabs(a - sm) > p.false_jump_px;
-      if (!std::isfinite(a) || (a >= floor_px && !rough)) continue;
+      const float a = e.raw.at(x, y);
+      if (!std::isfinite(a)) continue;
+      if (a >= floor_px && !(labels.at<int>(y, x) > 0 && spike(e.raw, x, y, p.false_jump_px))) continue;
       // each component within the box mean's reach counts the pixel once
       int seen[4] = {0, 0, 0, 0}, ns = 0;
       for (int dy = -3; dy <= 3; ++dy)
@@ -276,7 +294,6 @@ Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable,
     const double m = known ? sum / static_cast<double>(known) - nf.offset_px : 0.0;
     const double sig = std::max(p.min_mean_px / p.z, nf.sigma_raw_px * std::sqrt(static_cast<double>(p.corr_px * p.corr_px) /
                                                                                 static_cast<double>(std::max<long>(1, known))));
-    if (std::getenv("SW_DEBUG_RINGS")) std::fprintf(stderr, "ring %d n %ld mean %.4f sig %.4f\n", k, known, m, sig);
     mean.push_back(m);
     count.push_back(n);
     if (known > 0 && m > p.z * sig) {
@@ -335,6 +352,66 @@ Contact region_contact(const Gray8& core, const Gray8& measurable) {
   return c;
 }
 
+double largest_compact_blob(const Plane<float>& changed);
+
+double unmeasured_image_change(const Gray8& tare_left, const Gray8& load_left, const Gray8& measurable,
+                               const Gray8& outside_left) {
+  const int W = load_left.width(), H = load_left.height();
+  if (tare_left.width() != W || tare_left.height() != H) return 0;
+  std::vector<int> hist(256, 0);
+  long n = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (measurable.at(x, y)) {
+        ++hist[static_cast<std::size_t>(std::abs(tare_left.at(x, y) - load_left.at(x, y)))];
+        ++n;
+      }
+  int median = 0;
+  for (long c = 0; median < 255 && (c += hist[static_cast<std::size_t>(median)]) < n / 2;) ++median;
+  const int limit = std::max(kMinGreyChange, 4 * median);
+  Plane<float> changed(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const bool in_band = !measurable.at(x, y) && (outside_left.empty() || !outside_left.at(x, y));
+      changed.at(x, y) = !in_band ? kInf : std::abs(tare_left.at(x, y) - load_left.at(x, y)) > limit ? 1.0f : 0.0f;
+    }
+  return largest_compact_blob(changed);
+}
+
+double unmeasured_change(const Disparity& tare, const Disparity& load, const Gray8& measurable, const Gray8& outside_left,
+                         double change_px) {
+  const int W = load.width(), H = load.height();
+  // changed pixels of the unmeasured area inside the left view
+  Plane<float> changed(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const bool in_band = !measurable.at(x, y) && (outside_left.empty() || !outside_left.at(x, y));
+      const float a = tare.at(x, y), b = load.at(x, y);
+      const bool fa = std::isfinite(a), fb = std::isfinite(b);
+      changed.at(x, y) = !in_band || (!fa && !fb) ? kInf : (fa != fb || std::fabs(a - b) > change_px ? 1.0f : 0.0f);
+    }
+  return largest_compact_blob(changed);
+}
+
+// Where most of a 15 x 15 window changed (1, of 0 or 1; +inf not counted): a
+// compact blob, not scattered noise; the largest connected one, as a share
+// of the frame.
+double largest_compact_blob(const Plane<float>& changed) {
+  const int W = changed.width(), H = changed.height();
+  const Plane<float> density = box_mean(changed, kChangeWindowRadius);
+  cv::Mat dense(H, W, CV_8U);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float d = density.at(x, y);
+      dense.at<std::uint8_t>(y, x) = std::isfinite(d) && d > 0.5f ? 255 : 0;
+    }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(dense, labels, stats, centroids, 8, CV_32S);
+  int largest = 0;
+  for (int l = 1; l < n; ++l) largest = std::max(largest, stats.at<int>(l, cv::CC_STAT_AREA));
+  return static_cast<double>(largest) / (static_cast<double>(W) * H);
+}
+
 void add_component(Uncertainty& u, const std::string& name, double standard_m3) {
   u.components.emplace_back(name, standard_m3);
   double s = 0;
@@ -351,6 +428,7 @@ const std::vector<ReasonText>& inconsistency_table() {
       {kBelowReference, "below_reference", "part of the surface lies under the reference: false matches"},
       {kNoisy, "noisy", "the scene's disparity noise is beyond what the box stands behind"},
       {kCameraHeight, "camera_height", "the reference's distance from the camera disagrees with the declared mount height"},
+      {kUnmeasuredChanged, "unmeasured_changed", "the unmeasured area changed since the tare: material may lie where the box cannot measure"},
   };
   return t;
 }

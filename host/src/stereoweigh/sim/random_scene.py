@@ -5,13 +5,15 @@ fixed list of scenes:
 
 - the rig: camera 0.8-3 m above the floor, baseline 0.06-0.2 m (6-12 % of
   the height, what a designer picks for depth resolution), horizontal field
-  of view 50-80 degrees, sensor 720x576, 1280x1024 or 1456x1088, mount tilt
+  of view 50-80 degrees, sensor 720x576 (mounts under 2 m), 1280x1024 or
+  1456x1088, mount tilt
   up to 10 degrees and roll up to 4, lens distortion, principal points off
   centre, the right camera slightly rotated and with its own focal length
   and gain;
 - the light: exposure, ambient light, vignetting;
-- the floor: a drainage slope up to 1.5 degrees, an undulation of up to a
-  few millimetres per metre of camera height, grain-scale roughness;
+- the floor: a drainage slope up to 1.5 degrees, an undulation of up to
+  1.5 mm (standard deviation) per metre of camera height, grain-scale
+  roughness;
 - what stands on it: one to three piles (angle of repose 25-40 degrees, a
   rounded apex, a low skirt of random width), placed anywhere including
   the view's border and the band at the left edge that the right camera
@@ -33,6 +35,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .catalog import FAR_M
 from .scene import Grid, Rig, SceneSpec, _smooth_noise, _stones, make_rig, render_scene
 
 SENSORS = ((720, 576), (1280, 1024), (1456, 1088))
@@ -50,8 +53,14 @@ def band_m(rig: Rig) -> float:
 
 
 def draw_rig(rng: np.random.Generator, sensors=SENSORS) -> Rig:
-    w, h = sensors[int(rng.integers(len(sensors)))]
-    height = float(rng.uniform(0.8, 3.0))
+    """A rig as a designer would build it: a mount of 2 m or more gets a sensor of at least
+    1280 px (at 720 px a 2.2 m mount resolves 5.8 cm of depth per pixel of disparity, which
+    no one would choose; the catalogue's rule), so drawing from small sensors only keeps the
+    mount under 2 m."""
+    big = [s for s in sensors if s[0] >= 1280]
+    height = float(rng.uniform(0.8, 3.0 if big else FAR_M))
+    pool = big if height >= FAR_M else list(sensors)
+    w, h = pool[int(rng.integers(len(pool)))]
     hfov = float(rng.uniform(50.0, 80.0))
     f = (w / 2) / math.tan(math.radians(hfov / 2))
     baseline = float(np.clip(height * rng.uniform(0.06, 0.12), 0.06, 0.2))
@@ -97,7 +106,9 @@ def _floor(rng, X, Y, rig: Rig, cell):
     slope = np.radians(rng.uniform(0, 1.5))
     az = rng.uniform(0, 2 * np.pi)
     sx, sy = math.tan(slope) * math.cos(az), math.tan(slope) * math.sin(az)
-    amp = rng.uniform(0, 0.004) * rig.height_m          # undulation, up to 4 mm per metre
+    # undulation: a standard deviation of up to 1.5 mm per metre of camera
+    # height (4.5 mm over a 3 m bay; DIN 18202 allows 12 mm over 4 m)
+    amp = rng.uniform(0, 0.0015) * rig.height_m
     und = amp * _smooth_noise(rng, X.shape, rng.uniform(0.15, 0.4) * rig.height_m / cell)
     rough = rng.uniform(0.0005, 0.002) * _smooth_noise(rng, X.shape, max(1.0, 0.004 / cell))
     return (sx * X + sy * Y + und + rough).astype(np.float32), (sx, sy)
@@ -289,7 +300,13 @@ def band_scene(seed: int, size=(720, 576)):
     return spec, surfaces, {"kind": "pile", "floor_slope": [0.0, 0.0], "band_edge_m": xb, "pile_radius_m": R}
 
 
-def band_edge_m(rig: Rig, left, border_px: int = 4) -> float:
+# The firmware's trusted border (mount.border_px, 4) and the erosion of its
+# measurable area (kMeasurableErodePx, 2): the band's first measurable column
+# is this far right of x - d = 0.
+BAND_MARGIN_PX = 4 + 2
+
+
+def band_edge_m(rig: Rig, left, border_px: int = BAND_MARGIN_PX) -> float:
     """World X of the unmeasured band's edge on the floor, for a rig looking straight down:
     rectified x - f B / z_near >= border, z_near the depth of the working height's top."""
     z_near = rig.height_m * (1 - WORK_HEIGHT_FRACTION)
@@ -297,7 +314,7 @@ def band_edge_m(rig: Rig, left, border_px: int = 4) -> float:
     return float(left.C[0] + (u - left.K[0, 2]) * rig.height_m / rig.f_px)
 
 
-def measurable_truth(tare: Grid, load: Grid, rig: Rig, left, border_px: int = 4) -> float:
+def measurable_truth(tare: Grid, load: Grid, rig: Rig, left, border_px: int = BAND_MARGIN_PX) -> float:
     """Volume of the material the measurable pixels look through (straight-down rig only).
 
     A pixel's frustum holds the material between the surface it sees and the

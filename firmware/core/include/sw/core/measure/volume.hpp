@@ -58,6 +58,12 @@ struct MeasureParams {
   // past the contact (unmeasured_edge, its bound) exceeds this share of the
   // volume: a few outline pixels of a skirt in a frame corner are not.
   double max_unmeasured_share = 0.001;
+  // The unmeasured area changed since the tare (by more than
+  // unmeasured_change_px) in a compact blob larger than this share of the
+  // frame (unmeasured_change): the band's false matches repeat while the
+  // floor there is the same.
+  double max_unmeasured_change = 0.002;
+  double unmeasured_change_px = 1.0;
   double expected_camera_height_m = 0;  // declared mount height, 0: none
   double camera_height_tolerance = 0.02;
   PlaneFitParams plane;
@@ -76,6 +82,7 @@ struct MeasureResult {
   double measurable_fraction = 0;    // of the frame
   double unmeasured_area_m2 = 0;     // of the reference plane in view that is not measurable
   double validity = 0;               // 1 - the region outline's share on the unmeasured area (0 with no region)
+  double unmeasured_changed = 0;     // largest blob of the unmeasured area changed since the tare, share of the frame
   NoiseFloor noise;
   Skirt skirt;
   Uncertainty uncertainty;

@@ -56,11 +56,12 @@ struct NoiseFloorParams {
 // holes closed; `core` is that, `region` it widened by margin_px.
 // A component that is false matches rather than material (a matcher's
 // confident nonsense at a frame's corner, a strip that does not match) has
-// pixels far under the reference, which material never has, and pixels
-// that jump from their neighbourhood's mean by more than a pixel of
-// disparity (a stone's relief is a few tenths at most): one with more than
-// false_share of such pixels (below offset - false_k sigma_raw, or jumping
-// by false_jump_px) is dropped from the region and counted in `false_px`.
+// pixels far under the reference, which material never has, and isolated
+// spikes (a pixel more than a pixel of disparity off its 3 x 3 median; a
+// stone's relief is a few tenths, and a step's median is on one side of it):
+// one with more than false_share of such pixels (below offset - false_k
+// sigma_raw, or spikes of false_jump_px) is dropped from the region and
+// counted in `false_px`.
 struct RegionParams {
   double low_k = 5.0, seed_k = 10.0;
   double false_k = 8.0, false_share = 0.05, false_jump_px = 1.0;
@@ -131,7 +132,29 @@ enum Inconsistency : std::uint32_t {
   kBelowReference = 1u << 4,      // surface under the reference: false matches
   kNoisy = 1u << 5,               // the scene's noise floor is beyond what the box stands behind
   kCameraHeight = 1u << 6,        // the reference's distance disagrees with the declared mount
+  kUnmeasuredChanged = 1u << 7,   // the unmeasured area inside the view changed since the tare
 };
+
+// What the matcher says in the unmeasured area is never measured, but it is
+// evidence: where the left view shows the scene and the right one cannot,
+// tare and load still give the same (false) matches while nothing there
+// changes. The share of such pixels whose disparity changed by more than
+// `change_px` (or became unknown, or known) since the tare: material may
+// lie where the box cannot measure. Returned: the largest compact blob of
+// change (most of every 15 x 15 window around it changed) as a share of the
+// frame; scattered false matches make none.
+// The same evidence from the rectified left images where the matcher has
+// none (the band's pixels are mostly unknown in both maps: nothing there
+// matches): pixels whose grey level changed since the tare by more than
+// max(kMinGreyChange, 4 x the median change over the measurable area, which
+// is mostly empty floor and follows a change of the light), largest compact
+// blob as a share of the frame.
+inline constexpr int kMinGreyChange = 12;
+[[nodiscard]] double unmeasured_image_change(const Gray8& tare_left, const Gray8& load_left, const Gray8& measurable,
+                                             const Gray8& outside_left);
+
+[[nodiscard]] double unmeasured_change(const Disparity& tare, const Disparity& load, const Gray8& measurable,
+                                       const Gray8& outside_left, double change_px);
 struct ReasonText {
   Inconsistency bit;
   const char* name;
