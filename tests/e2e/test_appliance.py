@@ -116,6 +116,8 @@ def test_registers_equal_what_measure_prints(daemon, daemon_on, scene):
     assert v["volume_m3"] == f32(ref["volume_m3"])
     assert v["mass_kg"] == f32(ref["mass_kg"])
     assert v["level_m"] == f32(ref["max_height_m"])
+    assert v["volume_u_m3"] == f32(ref["volume_u_m3"]) and v["mass_u_kg"] == f32(ref["mass_u_kg"])
+    assert ref["valid"] and v["inconsistency"] == 0
     assert v["status"] & (1 << mm.STATUS_BITS["valid"]) and v["fault_code"] == 0
 
 
