@@ -23,32 +23,35 @@ Gray8 measurable_area(const Rectification& rect, const ViewCoverage& cov, const 
   Gray8 m(width, height);
   const double fb = rect.f * rect.baseline;
   const int b = cov.border_px;
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      std::uint8_t ok = x >= b && y >= b && x < width - b && y < height - b;
-      if (ok && !cov.empty()) ok = cov.outside_left.at(x, y) == 0;
-      if (ok) {
-        // n . (z ray) = c + h: the depth along this ray of the plane at height h
-        const Eigen::Vector3d ray((x - rect.cx) / rect.f, (y - rect.cy) / rect.f, 1.0);
-        const double nr = reference.n.dot(ray);
-        const double z_near = (reference.c + range.above_m) / nr, z_far = (reference.c - range.below_m) / nr;
-        ok = z_near > 0 && z_far > 0 && right_sees(cov, width, y, x - fb / z_near) &&
-             right_sees(cov, width, y, x - fb / z_far);
-      }
-      m.at(x, y) = ok;
+  const double c_near = reference.c + range.above_m, c_far = reference.c - range.below_m;
+  for (int y = b; y < height - b; ++y) {
+    // n . ray is linear along the row: (n.x (x - cx) + n.y (y - cy)) / f + n.z
+    const double row = reference.n.y() * (y - rect.cy) / rect.f + reference.n.z();
+    const double step = reference.n.x() / rect.f;
+    for (int x = b; x < width - b; ++x) {
+      if (!cov.empty() && cov.outside_left.at(x, y)) continue;
+      // the depth along this ray of the plane at height h: c_h / (n . ray)
+      const double nr = row + step * (x - rect.cx);
+      const double z_near = c_near / nr, z_far = c_far / nr;
+      m.at(x, y) = z_near > 0 && z_far > 0 && right_sees(cov, width, y, x - fb / z_near) &&
+                   right_sees(cov, width, y, x - fb / z_far);
     }
-  // erode (square window of 2 k + 1), so no pixel next to the unmeasured area counts
-  Gray8 e(width, height);
+  }
+  // erode (square window of 2 k + 1, as a row then a column minimum), so no
+  // pixel next to the unmeasured area counts; the frame's edge is unmeasured
   const int k = kMeasurableErodePx;
+  Gray8 rows(width, height), e(width, height);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      bool all = true;
-      for (int dy = -k; dy <= k && all; ++dy)
-        for (int dx = -k; dx <= k && all; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          all = xx >= 0 && yy >= 0 && xx < width && yy < height && m.at(xx, yy);
-        }
-      e.at(x, y) = all;
+      std::uint8_t v = 1;
+      for (int dx = -k; dx <= k && v; ++dx) v = x + dx >= 0 && x + dx < width && m.at(x + dx, y);
+      rows.at(x, y) = v;
+    }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      std::uint8_t v = 1;
+      for (int dy = -k; dy <= k && v; ++dy) v = y + dy >= 0 && y + dy < height && rows.at(x, y + dy);
+      e.at(x, y) = v;
     }
   return e;
 }

@@ -50,7 +50,7 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen:
     if (nn.norm() < 1e-12) continue;
     nn.normalize();
     if (nn.z() > 0) nn = -nn;
-    if (-nn.z() < min_cos) continue;  // a wall, not a floor
+    if (nn.dot(p.axis) < min_cos) continue;  // a wall, not a floor
     cand.n = nn;
     cand.c = nn.dot(pts[i]);
     std::size_t count = 0;

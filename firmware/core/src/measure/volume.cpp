@@ -18,7 +18,8 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMaxHeightSigmaPx = 4.5;
-constexpr double kPlaneInlierPx = 0.3;  // the plane fit's inlier band in disparity (see reference_stage)
+constexpr double kPlaneInlierPx = 0.3;
+constexpr double kMaxPrismPoints = 12000;  // the prism cross-check's points (see prism_volume)  // the plane fit's inlier band in disparity (see reference_stage)
 
 std::chrono::steady_clock::time_point stamp(MeasureResult& r, const char* name, std::chrono::steady_clock::time_point t0) {
   const auto now = std::chrono::steady_clock::now();
@@ -138,10 +139,11 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 
 // The declared reference is the lowest extensive plane facing the camera:
 // the floor, or a hopper's bottom, not its rim. When the points under the
-// best plane hold another plane of at least kLowerPlaneShare of the view,
+// best plane hold another plane of at least kLowerPlaneShare of the view
+// (the share the best plane itself needs),
 // parallel to it within kLowerPlaneDeg, that one is the reference (a hopper
 // whose rim shows more than its bottom). Repeated while one is found.
-constexpr double kLowerPlaneShare = 0.05, kLowerPlaneDeg = 5.0;
+constexpr double kLowerPlaneShare = 0.02, kLowerPlaneDeg = 5.0;
 
 void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pix,
                   const PlaneFitParams& pp, Plane3& plane) {
@@ -155,10 +157,21 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eig
       }
     if (static_cast<double>(below.size()) < kLowerPlaneShare * static_cast<double>(pts.size())) return;
     PlaneFitParams q = pp;
+    q.axis = plane.n;  // candidates parallel to the plane above (a wall between them is not one)
+    q.max_tilt_deg = kLowerPlaneDeg;
     q.min_inlier_fraction = kLowerPlaneShare * static_cast<double>(pts.size()) / static_cast<double>(below.size());
     Plane3 lower;
     if (!fit_plane(below, bpix, q, lower)) return;
     if (std::acos(std::clamp(lower.n.dot(plane.n), -1.0, 1.0)) > kLowerPlaneDeg * M_PI / 180.0) return;
+    // a small bottom's inlier band takes in the foot of its walls, all above
+    // it: its offset is the median of its inliers', not their mean
+    std::vector<double> off;
+    for (const auto& b : below)
+      if (std::fabs(lower.height_of(b)) < pp.inlier_m) off.push_back(lower.n.dot(b));
+    if (!off.empty()) {
+      std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
+      lower.c = off[off.size() / 2];
+    }
     plane = lower;
   }
 }
@@ -214,16 +227,18 @@ void reference_stage(const Rectification& rect, const Plane<float>& src, bool ha
       for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray_of(rect, x, y)));
 }
 
-// The unmeasured part of the reference plane in view, m^2.
+// The unmeasured part of the reference plane in view, m^2 (n . ray linear along a row).
 double unmeasured_area(const Rectification& rect, const Gray8& measurable, const Plane3& floor) {
   double a = 0;
-  for (int y = 0; y < measurable.height(); ++y)
+  for (int y = 0; y < measurable.height(); ++y) {
+    const double row = floor.n.y() * (y - rect.cy) / rect.f + floor.n.z(), step = floor.n.x() / rect.f;
     for (int x = 0; x < measurable.width(); ++x) {
       if (measurable.at(x, y)) continue;
-      const double nr = floor.n.dot(ray_of(rect, x, y));
+      const double nr = row + step * (x - rect.cx);
       const double z = floor.c / nr;
       if (z > 0) a += z * z / std::fabs(nr);
     }
+  }
   return a / (rect.f * rect.f);
 }
 
@@ -357,7 +372,9 @@ double prism_volume(const Rectification& rect, const Plane3& floor, const Region
   };
   std::vector<Pt> pts;
   double minx = 1e9, miny = 1e9, maxx = -1e9, maxy = -1e9;
-  const int s = std::max(1, p.prism_stride);
+  // at least prism_stride, wider on large regions: at most ~kMaxPrismPoints
+  // points (the triangulation's cost grows faster than its accuracy)
+  const int s = std::max({1, p.prism_stride, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(reg.region_px) / kMaxPrismPoints)))});
   for (int y = 0; y < reg.region.height(); y += s)
     for (int x = 0; x < reg.region.width(); x += s) {
       if (!reg.region.at(x, y) || !std::isfinite(z_load.at(x, y))) continue;
@@ -433,13 +450,29 @@ double unmeasured_edge_bound(const Rectification& rect, const Contact& c, const 
   return v;
 }
 
-// What the skirt's rings could hide past the last significant one: rings of
-// its size whose means decay from the detection limit with the measured
-// decay length (at least 3 rings), at the camera's distance: dV/dd = z^4 / (f^3 B).
-double skirt_tail_bound(const Rectification& rect, const Skirt& sk, double camera_height) {
-  const double rings = std::max(3.0, sk.decay_rings);
+// The skirt past the last significant ring. Where the rings' means decay
+// exponentially (a decay length measured over at least kMinDecayRings
+// rings), the tail is that exponential's remainder, m_K n_K L in pixel
+// units at the camera's distance (dV/dd = z^4 / (f^3 B)): a known one-sided
+// effect, so it is added to the volume (GUM: correct, then count the
+// correction's uncertainty, half of it). Where no decay is measured, what
+// rings under the detection limit could hide over 3 rings is a bound.
+constexpr int kMinDecayRings = 5;
+struct SkirtTail {
+  double correction_m3 = 0, standard_m3 = 0;
+};
+
+SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, double camera_height) {
   const double z4 = camera_height * camera_height * camera_height * camera_height;
-  return sk.detect_px * static_cast<double>(sk.last_ring_px) * rings * z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  const double dv = z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  SkirtTail t;
+  if (sk.rings >= kMinDecayRings && sk.decay_rings > 0) {
+    t.correction_m3 = sk.last_mean_px * static_cast<double>(sk.last_ring_px) * sk.decay_rings * dv;
+    t.standard_m3 = 0.5 * t.correction_m3;
+  } else {
+    t.standard_m3 = sk.detect_px * static_cast<double>(sk.last_ring_px) * 3.0 * dv / std::sqrt(3.0);
+  }
+  return t;
 }
 
 Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, double skirt_m3, double unmeasured_m3,
@@ -451,7 +484,7 @@ Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, dou
   add_component(u, "subpixel_bias", p.subpixel_bias_px / sqrt3 * std::hypot(s.sum_zl4, s.sum_zr4) * k);
   add_component(u, "calibration", std::fabs(s.volume) * std::hypot(3 * p.calib_b_rel_u, p.calib_f_rel_u));
   add_component(u, "filled", p.fill_rel_u * std::fabs(s.filled_volume));
-  add_component(u, "skirt_below_noise_floor", skirt_m3 / sqrt3);
+  add_component(u, "skirt_below_noise_floor", skirt_m3);
   add_component(u, "unmeasured_edge", unmeasured_m3 / sqrt3);
   return u;
 }
@@ -498,7 +531,8 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.measurable_fraction = set_fraction(r.measurable);
   long measurable_px = 0, valid_all = 0;
   r.height.reset(W, H);
-  for (int y = 0; y < H; ++y)
+  for (int y = 0; y < H; ++y) {
+    const double row = r.floor.n.y() * (y - rect.cy) / f + r.floor.n.z(), step = r.floor.n.x() / f;  // n . ray
     for (int x = 0; x < W; ++x) {
       measurable_px += r.measurable.at(x, y);
       if (!r.measurable.at(x, y)) z_load.at(x, y) = kInf;
@@ -508,11 +542,8 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
         continue;
       }
       ++valid_all;
-      r.height.at(x, y) = static_cast<float>(r.floor.n.dot(ray_of(rect, x, y)) * (zl - z_ref.at(x, y)));
+      r.height.at(x, y) = static_cast<float>((row + step * (x - rect.cx)) * (zl - z_ref.at(x, y)));
     }
-  if (has_tare) {
-    r.unmeasured_changed = unmeasured_change(tare, load, r.measurable, cov.outside_left, p.unmeasured_change_px);
-    if (r.unmeasured_changed > p.max_unmeasured_change) r.inconsistent |= kUnmeasuredChanged;
   }
   const double seen = p.view_fraction * static_cast<double>(measurable_px);
   if (static_cast<double>(valid_all) < p.min_valid_fraction * seen)
@@ -520,8 +551,19 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
                                            std::to_string(100.0 * static_cast<double>(valid_all) / std::max(1.0, seen)) + " %)");
   t0 = stamp(r, "measurable", t0);
 
-  const Excess e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px);
-  r.noise = noise_floor(e, p.noise);
+  // The excess and its noise floor, beside what the unmeasured area says
+  // and its area (independent inputs, different outputs).
+  Excess e;
+  ex.run(2, [&](int k) {
+    if (k == 0) {
+      e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px);
+      r.noise = noise_floor(e, p.noise);
+    } else {
+      if (has_tare) r.unmeasured_changed = unmeasured_change(tare, load, r.measurable, cov.outside_left, p.unmeasured_change_px);
+      r.unmeasured_area_m2 = unmeasured_area(rect, r.measurable, r.floor);
+    }
+  });
+  if (r.unmeasured_changed > p.max_unmeasured_change) r.inconsistent |= kUnmeasuredChanged;
   t0 = stamp(r, "noise_floor", t0);
   Region reg = find_region(e, r.noise, p.region);
   SkirtParams sp = p.skirt;
@@ -536,7 +578,6 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.threshold_high_m = threshold_height(rect, r.floor, h_cam, reg.seed_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
   r.inconsistent |= reference_gates(r.noise, r, p);
   t0 = stamp(r, "region", t0);
-  r.unmeasured_area_m2 = unmeasured_area(rect, r.measurable, r.floor);
   if (reg.region_px == 0) {
     r.valid_fraction = static_cast<double>(valid_all) / std::max(1.0, static_cast<double>(measurable_px));
     r.region = std::move(reg.region);
@@ -581,11 +622,15 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   t0 = stamp(r, "integrate+prism", t0);
 
   const double unseen = unmeasured_edge_bound(rect, contact, r.height, z_ref, p);
-  r.uncertainty = volume_uncertainty(rect, s, skirt_tail_bound(rect, r.skirt, h_cam), unseen, r.noise, p);
+  const SkirtTail tail = skirt_tail(rect, r.skirt, h_cam);
+  r.uncertainty = volume_uncertainty(rect, s, tail.standard_m3, unseen, r.noise, p);
   r.volume_u_m3 = r.uncertainty.expanded_m3;
+  r.skirt_tail_m3 = tail.correction_m3;
   if (unseen > p.max_unmeasured_share * std::fabs(r.volume_m3)) r.inconsistent |= kUnmeasuredContact;
   const double prism_u = 2.0 * p.prism_rel_u * std::fabs(r.volume_m3);
   if (std::fabs(r.volume_prism_m3 - r.volume_m3) > std::hypot(r.volume_u_m3, prism_u)) r.inconsistent |= kPrismDisagrees;
+  r.volume_m3 += r.skirt_tail_m3;  // both integrals stop at the last ring: the tail past it, added to the result
+  r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
   (void)f;
   (void)stamp(r, "uncertainty", t0);
   r.region = std::move(reg.region);

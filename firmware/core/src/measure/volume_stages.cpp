@@ -12,60 +12,103 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kChangeWindowRadius = 7;  // 15 x 15: a few census windows
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-// Box sums of value and count along rows, then columns: (2r + 1)^2 windows
-// clipped at the frame, in double and in a fixed order.
+// Box mean over (2r + 1)^2 windows clipped at the frame, of the finite
+// values: sliding sums along each row, then down the columns with one
+// running sum per column (row-major, cache-friendly); sums in double, in a
+// fixed order, so the same bits on every platform.
 Plane<float> box_mean(const Plane<float>& v, int r) {
   const int W = v.width(), H = v.height();
-  std::vector<double> sum(static_cast<std::size_t>(W) * H), cnt(sum.size());
-  std::vector<double> ps(static_cast<std::size_t>(W) + 1), pc(ps.size());
+  Plane<float> rs(W, H, PlaneInit::kPixelsWritten);  // row-window sums
+  Plane<std::uint16_t> rc(W, H, PlaneInit::kPixelsWritten);  // and counts
   for (int y = 0; y < H; ++y) {
+    const float* in = v.row(y);
+    double sum = 0;
+    int cnt = 0;
+    auto add = [&](int x, int sign) {
+      if (x < 0 || x >= W || !std::isfinite(in[x])) return;
+      sum += sign * static_cast<double>(in[x]);
+      cnt += sign;
+    };
+    for (int x = 0; x < r; ++x) add(x, 1);
     for (int x = 0; x < W; ++x) {
-      const float a = v.at(x, y);
-      const bool ok = std::isfinite(a);
-      ps[static_cast<std::size_t>(x) + 1] = ps[static_cast<std::size_t>(x)] + (ok ? a : 0.0);
-      pc[static_cast<std::size_t>(x) + 1] = pc[static_cast<std::size_t>(x)] + (ok ? 1.0 : 0.0);
-    }
-    for (int x = 0; x < W; ++x) {
-      const auto lo = static_cast<std::size_t>(std::max(0, x - r)), hi = static_cast<std::size_t>(std::min(W, x + r + 1));
-      sum[static_cast<std::size_t>(y) * W + x] = ps[hi] - ps[lo];
-      cnt[static_cast<std::size_t>(y) * W + x] = pc[hi] - pc[lo];
+      add(x + r, 1);
+      add(x - r - 1, -1);
+      rs.at(x, y) = static_cast<float>(sum);
+      rc.at(x, y) = static_cast<std::uint16_t>(cnt);
     }
   }
-  Plane<float> out(W, H);
-  const double need = 0.5 * (2 * r + 1) * (2 * r + 1);
-  std::vector<double> cs(static_cast<std::size_t>(H) + 1), cc(cs.size());
-  for (int x = 0; x < W; ++x) {
-    for (int y = 0; y < H; ++y) {
-      cs[static_cast<std::size_t>(y) + 1] = cs[static_cast<std::size_t>(y)] + sum[static_cast<std::size_t>(y) * W + x];
-      cc[static_cast<std::size_t>(y) + 1] = cc[static_cast<std::size_t>(y)] + cnt[static_cast<std::size_t>(y) * W + x];
+  Plane<float> out(W, H, PlaneInit::kPixelsWritten);
+  std::vector<double> sum(static_cast<std::size_t>(W), 0.0);
+  std::vector<double> cnt(static_cast<std::size_t>(W), 0.0);  // (counts as doubles: exact, and GCC 12 at -O3 warns
+                                                               // falsely on a vector<int> freed here)
+  auto add_row = [&](int y, int sign) {
+    if (y < 0 || y >= H) return;
+    const float* s_row = rs.row(y);
+    const std::uint16_t* c_row = rc.row(y);
+    for (int x = 0; x < W; ++x) {
+      sum[static_cast<std::size_t>(x)] += sign * static_cast<double>(s_row[x]);
+      cnt[static_cast<std::size_t>(x)] += sign * static_cast<double>(c_row[x]);
     }
-    for (int y = 0; y < H; ++y) {
-      const auto lo = static_cast<std::size_t>(std::max(0, y - r)), hi = static_cast<std::size_t>(std::min(H, y + r + 1));
-      const double n = cc[hi] - cc[lo];
-      out.at(x, y) = std::isfinite(v.at(x, y)) && n >= need ? static_cast<float>((cs[hi] - cs[lo]) / n) : kInf;
+  };
+  const double need = 0.5 * (2 * r + 1) * (2 * r + 1);
+  for (int y = 0; y < r; ++y) add_row(y, 1);
+  for (int y = 0; y < H; ++y) {
+    add_row(y + r, 1);
+    add_row(y - r - 1, -1);
+    const float* in = v.row(y);
+    float* o = out.row(y);
+    for (int x = 0; x < W; ++x) {
+      const double n = cnt[static_cast<std::size_t>(x)];
+      o[x] = std::isfinite(in[x]) && n >= need ? static_cast<float>(sum[static_cast<std::size_t>(x)] / n) : kInf;
     }
   }
   return out;
 }
 
-// Robust sigma of the values below `centre` (one side of the peak).
-double sigma_below(const Plane<float>& m, double centre, double span, std::size_t stride) {
-  std::vector<double> dev;
-  std::size_t k = 0;
-  for (int y = 0; y < m.height(); ++y)
+// Robust sigma of the values in [centre - span, centre) (one side of the
+// peak): 1.4826 x their median distance from the centre, the median read
+// from a histogram of kSigmaBins bins (one pass, no copies; a bin is
+// span / 4096, a quarter of a thousandth of a pixel at span 1).
+constexpr int kSigmaBins = 4096;
+double sigma_below(const Plane<float>& m, double centre, double span) {
+  std::vector<long> hist(kSigmaBins, 0);
+  long n = 0;
+  const double scale = kSigmaBins / span;
+  for (int y = 0; y < m.height(); ++y) {
+    const float* row = m.row(y);
     for (int x = 0; x < m.width(); ++x) {
-      const float a = m.at(x, y);
-      if (!std::isfinite(a) || a >= centre || a < centre - span) continue;
-      if (k++ % stride == 0) dev.push_back(centre - a);
+      const double d = centre - row[x];  // +inf values give -inf: out
+      if (!(d > 0 && d <= span)) continue;
+      ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
+      ++n;
     }
-  return 1.4826 * median_of(std::move(dev));
+  }
+  if (n == 0) return 0;
+  long c = 0;
+  int b = 0;
+  while (b < kSigmaBins - 1 && (c += hist[static_cast<std::size_t>(b)]) < (n + 1) / 2) ++b;
+  return 1.4826 * (b + 0.5) / scale;
+}
+
+// The median of the values within `half` of `centre`, by a histogram as above.
+double median_near(const Plane<float>& m, double centre, double half) {
+  std::vector<long> hist(kSigmaBins, 0);
+  long n = 0;
+  const double scale = kSigmaBins / (2 * half);
+  for (int y = 0; y < m.height(); ++y) {
+    const float* row = m.row(y);
+    for (int x = 0; x < m.width(); ++x) {
+      const double d = row[x] - (centre - half);
+      if (!(d >= 0 && d < 2 * half)) continue;
+      ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
+      ++n;
+    }
+  }
+  if (n == 0) return centre;
+  long c = 0;
+  int b = 0;
+  while (b < kSigmaBins - 1 && (c += hist[static_cast<std::size_t>(b)]) < (n + 1) / 2) ++b;
+  return centre - half + (b + 0.5) / scale;
 }
 
 // A pixel that stands out of its 3 x 3 neighbourhood's median by more than
@@ -143,23 +186,12 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
   }
   if (best < 0 || best_v < 0.01 * static_cast<double>(known)) return nf;  // no floor peak: a tenth of a per cent a bin
   nf.found = true;
-  const std::size_t stride = 1 + static_cast<std::size_t>(known) / 400000;
   double centre = -p.search_px + (best + 0.5) * p.bin_px;
-  double sigma = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px, stride));
-  // refine the centre: the median of the values within 3 sigma of it
-  {
-    std::vector<double> near;
-    std::size_t k = 0;
-    for (int y = 0; y < s.height(); ++y)
-      for (int x = 0; x < s.width(); ++x) {
-        const float a = s.at(x, y);
-        if (std::isfinite(a) && std::fabs(a - centre) < 3 * sigma && k++ % stride == 0) near.push_back(a);
-      }
-    if (!near.empty()) centre = median_of(std::move(near));
-  }
+  const double sigma = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px));
+  centre = median_near(s, centre, 3 * sigma);  // refined: the median within 3 sigma of the peak
   nf.offset_px = centre;
-  nf.sigma_px = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px, stride));
-  nf.sigma_raw_px = std::max(p.min_sigma_px, sigma_below(e.raw, centre, 2 * p.search_px, stride));
+  nf.sigma_px = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px));
+  nf.sigma_raw_px = std::max(p.min_sigma_px, sigma_below(e.raw, centre, 2 * p.search_px));
   long empty = 0, below = 0;
   for (int y = 0; y < s.height(); ++y)
     for (int x = 0; x < s.width(); ++x) {
@@ -202,7 +234,10 @@ Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p)
     for (int x = 0; x < W; ++x) {
       const float a = e.raw.at(x, y);
       if (!std::isfinite(a)) continue;
-      if (a >= floor_px && !(labels.at<int>(y, x) > 0 && spike(e.raw, x, y, p.false_jump_px))) continue;
+      // a spike stands out of the box mean too: the cheap test first
+      const float sm = e.smooth.at(x, y);
+      const bool maybe_spike = labels.at<int>(y, x) > 0 && !(std::fabs(a - sm) <= 0.5 * p.false_jump_px);
+      if (a >= floor_px && !(maybe_spike && spike(e.raw, x, y, p.false_jump_px))) continue;
       // each component within the box mean's reach counts the pixel once
       int seen[4] = {0, 0, 0, 0}, ns = 0;
       for (int dy = -3; dy <= 3; ++dy)
@@ -354,14 +389,28 @@ Contact region_contact(const Gray8& core, const Gray8& measurable) {
 
 double largest_compact_blob(const Plane<float>& changed);
 
+// The unmeasured area where a compact blob can be: the band at the left of
+// the view (to the rightmost first-measurable pixel of a row, and a window
+// more); elsewhere it is a border of a few pixels, too thin for one.
+int band_columns(const Gray8& measurable) {
+  int right = 0;
+  for (int y = 0; y < measurable.height(); ++y) {
+    int x = 0;
+    while (x < measurable.width() && !measurable.at(x, y)) ++x;
+    if (x < measurable.width()) right = std::max(right, x);
+  }
+  return std::min(measurable.width(), right + 2 * kChangeWindowRadius + 1);
+}
+
 double unmeasured_image_change(const Gray8& tare_left, const Gray8& load_left, const Gray8& measurable,
                                const Gray8& outside_left) {
-  const int W = load_left.width(), H = load_left.height();
-  if (tare_left.width() != W || tare_left.height() != H) return 0;
+  const int FW = load_left.width(), H = load_left.height();
+  if (tare_left.width() != FW || tare_left.height() != H) return 0;
+  const int W = band_columns(measurable);
   std::vector<int> hist(256, 0);
   long n = 0;
   for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
+    for (int x = 0; x < FW; ++x)
       if (measurable.at(x, y)) {
         ++hist[static_cast<std::size_t>(std::abs(tare_left.at(x, y) - load_left.at(x, y)))];
         ++n;
@@ -375,12 +424,12 @@ double unmeasured_image_change(const Gray8& tare_left, const Gray8& load_left, c
       const bool in_band = !measurable.at(x, y) && (outside_left.empty() || !outside_left.at(x, y));
       changed.at(x, y) = !in_band ? kInf : std::abs(tare_left.at(x, y) - load_left.at(x, y)) > limit ? 1.0f : 0.0f;
     }
-  return largest_compact_blob(changed);
+  return largest_compact_blob(changed) * W / FW;
 }
 
 double unmeasured_change(const Disparity& tare, const Disparity& load, const Gray8& measurable, const Gray8& outside_left,
                          double change_px) {
-  const int W = load.width(), H = load.height();
+  const int FW = load.width(), H = load.height(), W = band_columns(measurable);
   // changed pixels of the unmeasured area inside the left view
   Plane<float> changed(W, H);
   for (int y = 0; y < H; ++y)
@@ -390,7 +439,7 @@ double unmeasured_change(const Disparity& tare, const Disparity& load, const Gra
       const bool fa = std::isfinite(a), fb = std::isfinite(b);
       changed.at(x, y) = !in_band || (!fa && !fb) ? kInf : (fa != fb || std::fabs(a - b) > change_px ? 1.0f : 0.0f);
     }
-  return largest_compact_blob(changed);
+  return largest_compact_blob(changed) * W / FW;
 }
 
 // Where most of a 15 x 15 window changed (1, of 0 or 1; +inf not counted): a

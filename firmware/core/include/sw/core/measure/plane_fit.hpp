@@ -22,6 +22,7 @@ struct PlaneFitParams {
   // hopper wall. Candidates tilted more than this from the optical axis are
   // not considered.
   double max_tilt_deg = 25.0;
+  Eigen::Vector3d axis{0, 0, -1};   // ... from this direction (unit; default the optical axis, towards the camera)
   int neighbourhood_px = 24;        // local triples are drawn from this radius
   double min_inlier_fraction = 0.02;
 };

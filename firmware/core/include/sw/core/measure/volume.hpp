@@ -71,6 +71,7 @@ struct MeasureParams {
 
 struct MeasureResult {
   double volume_m3 = 0, volume_prism_m3 = 0, volume_u_m3 = 0;
+  double skirt_tail_m3 = 0;          // the skirt past the region's last ring, included in volume_m3
   double max_height_m = 0, mean_height_m = 0, footprint_area_m2 = 0;
   double valid_fraction = 0, filled_fraction = 0;
   double camera_height_m = 0, tilt_deg = 0;
