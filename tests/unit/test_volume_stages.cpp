@@ -73,6 +73,33 @@ TEST(Measurable, PixelsOutsideEitherRawFrameAreNotMeasurable) {
   EXPECT_LT(set_fraction(m), 0.9);
 }
 
+TEST(Measurable, TheErosionIsASquareWindowWithTheFrameEdgeUnmeasurable) {
+  // a baseline of nothing: every match is a hair left of its own pixel, so
+  // before the erosion the area is what the left coverage says, but for
+  // column 0 (its match at x - d < 0)
+  const int W = 61, H = 37;
+  const Rectification r = rig(W, H, 100.0, 1e-9);
+  ViewCoverage cov;
+  cov.border_px = 0;
+  cov.outside_left.reset(W, H);
+  cov.outside_right.reset(W, H);
+  std::mt19937 rng(3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) cov.outside_left.at(x, y) = rng() % 23 == 0;
+  const Gray8 m = measurable_area(r, cov, floor_at(1.0), {0.0, 0.0}, W, H);
+  const int k = kMeasurableErodePx;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      bool want = true;
+      for (int dy = -k; dy <= k; ++dy)
+        for (int dx = -k; dx <= k; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          want = want && xx >= 1 && yy >= 0 && xx < W && yy < H && !cov.outside_left.at(xx, yy);
+        }
+      ASSERT_EQ(m.at(x, y) != 0, want) << x << "," << y;
+    }
+}
+
 // A floor of excess noise sigma with a block of material: the noise floor
 // comes out at sigma whatever the material's share of the view.
 Excess noisy_floor(int W, int H, double sigma, double offset, double material_share, double material_px,

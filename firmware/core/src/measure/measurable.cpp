@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <vector>
 
 namespace sw::core {
 namespace {
@@ -9,10 +10,10 @@ namespace {
 // Whether rectified right column u (real) of row y shows the right raw
 // frame: both pixels of the bilinear pair inside the trusted border.
 bool right_sees(const ViewCoverage& cov, int width, int y, double u) {
-  const double fl = std::floor(u);
-  if (fl < cov.border_px || fl + 1 >= width - cov.border_px) return false;
+  if (!(u >= cov.border_px)) return false;  // floor(u) < border for every u below it
+  const int xr = static_cast<int>(u);        // u > 0: truncation is the floor
+  if (xr + 1 >= width - cov.border_px) return false;
   if (cov.empty()) return true;
-  const int xr = static_cast<int>(fl);
   return cov.outside_right.at(xr, y) == 0 && cov.outside_right.at(xr + 1, y) == 0;
 }
 
@@ -28,31 +29,51 @@ Gray8 measurable_area(const Rectification& rect, const ViewCoverage& cov, const 
     // n . ray is linear along the row: (n.x (x - cx) + n.y (y - cy)) / f + n.z
     const double row = reference.n.y() * (y - rect.cy) / rect.f + reference.n.z();
     const double step = reference.n.x() / rect.f;
+    const std::uint8_t* outside = cov.empty() ? nullptr : cov.outside_left.row(y);
+    std::uint8_t* out = m.row(y);
     for (int x = b; x < width - b; ++x) {
-      if (!cov.empty() && cov.outside_left.at(x, y)) continue;
-      // the depth along this ray of the plane at height h: c_h / (n . ray)
+      if (outside && outside[x]) continue;
+      // the depth along this ray of the plane at height h is c_h / (n . ray),
+      // so the disparity there is fB (n . ray) / c_h
       const double nr = row + step * (x - rect.cx);
       const double z_near = c_near / nr, z_far = c_far / nr;
-      m.at(x, y) = z_near > 0 && z_far > 0 && right_sees(cov, width, y, x - fb / z_near) &&
-                   right_sees(cov, width, y, x - fb / z_far);
+      out[x] = z_near > 0 && z_far > 0 && right_sees(cov, width, y, x - fb / z_near) &&
+               right_sees(cov, width, y, x - fb / z_far);
     }
   }
-  // erode (square window of 2 k + 1, as a row then a column minimum), so no
-  // pixel next to the unmeasured area counts; the frame's edge is unmeasured
-  const int k = kMeasurableErodePx;
-  Gray8 rows(width, height), e(width, height);
-  for (int y = 0; y < height; ++y)
+  // erode (square window of 2 k + 1, as a row then a column pass counting
+  // the unmeasurable pixels in a sliding window; the frame's edge counts as
+  // unmeasurable), so no pixel next to the unmeasured area counts
+  const int k = kMeasurableErodePx, win = 2 * k + 1;
+  Gray8 rows(width, height, PlaneInit::kPixelsWritten), e(width, height, PlaneInit::kPixelsWritten);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* in = m.row(y);
+    std::uint8_t* o = rows.row(y);
+    int bad = k;  // the k pixels left of x = 0
+    for (int x = 0; x < k && x < width; ++x) bad += in[x] ? 0 : 1;
     for (int x = 0; x < width; ++x) {
-      std::uint8_t v = 1;
-      for (int dx = -k; dx <= k && v; ++dx) v = x + dx >= 0 && x + dx < width && m.at(x + dx, y);
-      rows.at(x, y) = v;
+      bad += x + k < width ? (in[x + k] ? 0 : 1) : 1;  // enters
+      o[x] = bad == 0;
+      bad -= x - k >= 0 ? (in[x - k] ? 0 : 1) : 1;     // leaves
     }
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      std::uint8_t v = 1;
-      for (int dy = -k; dy <= k && v; ++dy) v = y + dy >= 0 && y + dy < height && rows.at(x, y + dy);
-      e.at(x, y) = v;
+  }
+  std::vector<int> bad(static_cast<std::size_t>(width), k);
+  auto add_row = [&](int y, int sign) {
+    if (y < 0 || y >= height) {
+      for (int& v : bad) v += sign;
+      return;
     }
+    const std::uint8_t* in = rows.row(y);
+    for (int x = 0; x < width; ++x) bad[static_cast<std::size_t>(x)] += sign * (in[x] ? 0 : 1);
+  };
+  for (int y = 0; y < k; ++y) add_row(y, 1);
+  for (int y = 0; y < height; ++y) {
+    add_row(y + k, 1);
+    std::uint8_t* o = e.row(y);
+    for (int x = 0; x < width; ++x) o[x] = bad[static_cast<std::size_t>(x)] == 0;
+    add_row(y - k, -1);
+  }
+  (void)win;
   return e;
 }
 

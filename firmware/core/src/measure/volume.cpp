@@ -551,12 +551,12 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
                                            std::to_string(100.0 * static_cast<double>(valid_all) / std::max(1.0, seen)) + " %)");
   t0 = stamp(r, "measurable", t0);
 
-  // The excess and its noise floor, beside what the unmeasured area says
-  // and its area (independent inputs, different outputs).
-  Excess e;
+  // The excess; its noise floor beside what the unmeasured area says and
+  // its area (independent inputs, different outputs). Never an ex.run
+  // inside another: the daemon's pool runs one at a time.
+  const Excess e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px, &ex);  // (two workers inside)
   ex.run(2, [&](int k) {
     if (k == 0) {
-      e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px);
       r.noise = noise_floor(e, p.noise);
     } else {
       if (has_tare) r.unmeasured_changed = unmeasured_change(tare, load, r.measurable, cov.outside_left, p.unmeasured_change_px);

@@ -16,53 +16,63 @@ constexpr int kChangeWindowRadius = 7;  // 15 x 15: a few census windows
 // values: sliding sums along each row, then down the columns with one
 // running sum per column (row-major, cache-friendly); sums in double, in a
 // fixed order, so the same bits on every platform.
-Plane<float> box_mean(const Plane<float>& v, int r) {
+Plane<float> box_mean(const Plane<float>& v, int r, Executor& ex) {
   const int W = v.width(), H = v.height();
-  Plane<float> rs(W, H, PlaneInit::kPixelsWritten);  // row-window sums
+  Plane<float> rs(W, H, PlaneInit::kPixelsWritten);          // row-window sums
   Plane<std::uint16_t> rc(W, H, PlaneInit::kPixelsWritten);  // and counts
-  for (int y = 0; y < H; ++y) {
-    const float* in = v.row(y);
-    double sum = 0;
-    int cnt = 0;
-    auto add = [&](int x, int sign) {
-      if (x < 0 || x >= W || !std::isfinite(in[x])) return;
-      sum += sign * static_cast<double>(in[x]);
-      cnt += sign;
-    };
-    for (int x = 0; x < r; ++x) add(x, 1);
-    for (int x = 0; x < W; ++x) {
-      add(x + r, 1);
-      add(x - r - 1, -1);
-      rs.at(x, y) = static_cast<float>(sum);
-      rc.at(x, y) = static_cast<std::uint16_t>(cnt);
+  constexpr int kBands = 2;  // rows, then columns, split between two workers: the same sums either way
+  ex.run(kBands, [&](int band) {
+    for (int y = band * H / kBands; y < (band + 1) * H / kBands; ++y) {
+      const float* in = v.row(y);
+      double sum = 0;
+      int cnt = 0;
+      auto add = [&](int x, int sign) {
+        if (x < 0 || x >= W || !std::isfinite(in[x])) return;
+        sum += sign * static_cast<double>(in[x]);
+        cnt += sign;
+      };
+      for (int x = 0; x < r; ++x) add(x, 1);
+      for (int x = 0; x < W; ++x) {
+        add(x + r, 1);
+        add(x - r - 1, -1);
+        rs.at(x, y) = static_cast<float>(sum);
+        rc.at(x, y) = static_cast<std::uint16_t>(cnt);
+      }
     }
-  }
+  });
   Plane<float> out(W, H, PlaneInit::kPixelsWritten);
-  std::vector<double> sum(static_cast<std::size_t>(W), 0.0);
-  std::vector<double> cnt(static_cast<std::size_t>(W), 0.0);  // (counts as doubles: exact, and GCC 12 at -O3 warns
-                                                               // falsely on a vector<int> freed here)
-  auto add_row = [&](int y, int sign) {
-    if (y < 0 || y >= H) return;
-    const float* s_row = rs.row(y);
-    const std::uint16_t* c_row = rc.row(y);
-    for (int x = 0; x < W; ++x) {
-      sum[static_cast<std::size_t>(x)] += sign * static_cast<double>(s_row[x]);
-      cnt[static_cast<std::size_t>(x)] += sign * static_cast<double>(c_row[x]);
-    }
-  };
   const double need = 0.5 * (2 * r + 1) * (2 * r + 1);
-  for (int y = 0; y < r; ++y) add_row(y, 1);
-  for (int y = 0; y < H; ++y) {
-    add_row(y + r, 1);
-    add_row(y - r - 1, -1);
-    const float* in = v.row(y);
-    float* o = out.row(y);
-    for (int x = 0; x < W; ++x) {
-      const double n = cnt[static_cast<std::size_t>(x)];
-      o[x] = std::isfinite(in[x]) && n >= need ? static_cast<float>(sum[static_cast<std::size_t>(x)] / n) : kInf;
+  ex.run(kBands, [&](int band) {
+    const int x0 = band * W / kBands, x1 = (band + 1) * W / kBands;
+    // counts as doubles: exact, and GCC 12 at -O3 warns falsely on a vector<int> freed here
+    std::vector<double> sum(static_cast<std::size_t>(x1 - x0), 0.0), cnt(sum.size(), 0.0);
+    auto add_row = [&](int y, int sign) {
+      if (y < 0 || y >= H) return;
+      const float* s_row = rs.row(y);
+      const std::uint16_t* c_row = rc.row(y);
+      for (int x = x0; x < x1; ++x) {
+        sum[static_cast<std::size_t>(x - x0)] += sign * static_cast<double>(s_row[x]);
+        cnt[static_cast<std::size_t>(x - x0)] += sign * static_cast<double>(c_row[x]);
+      }
+    };
+    for (int y = 0; y < r; ++y) add_row(y, 1);
+    for (int y = 0; y < H; ++y) {
+      add_row(y + r, 1);
+      add_row(y - r - 1, -1);
+      const float* in = v.row(y);
+      float* o = out.row(y);
+      for (int x = x0; x < x1; ++x) {
+        const double n = cnt[static_cast<std::size_t>(x - x0)];
+        o[x] = std::isfinite(in[x]) && n >= need ? static_cast<float>(sum[static_cast<std::size_t>(x - x0)] / n) : kInf;
+      }
     }
-  }
+  });
   return out;
+}
+
+Plane<float> box_mean(const Plane<float>& v, int r) {
+  SerialExecutor serial;
+  return box_mean(v, r, serial);
 }
 
 // Robust sigma of the values in [centre - span, centre) (one side of the
@@ -70,13 +80,17 @@ Plane<float> box_mean(const Plane<float>& v, int r) {
 // from a histogram of kSigmaBins bins (one pass, no copies; a bin is
 // span / 4096, a quarter of a thousandth of a pixel at span 1).
 constexpr int kSigmaBins = 4096;
+// The noise floor's statistics read every second pixel of every second row:
+// a quarter of the frame is 400 000 samples at 1.6 MP, and the floor's
+// errors are correlated over 7 x 7 pixels anyway.
+constexpr int kNoiseStride = 2;
 double sigma_below(const Plane<float>& m, double centre, double span) {
   std::vector<long> hist(kSigmaBins, 0);
   long n = 0;
   const double scale = kSigmaBins / span;
-  for (int y = 0; y < m.height(); ++y) {
+  for (int y = 0; y < m.height(); y += kNoiseStride) {
     const float* row = m.row(y);
-    for (int x = 0; x < m.width(); ++x) {
+    for (int x = 0; x < m.width(); x += kNoiseStride) {
       const double d = centre - row[x];  // +inf values give -inf: out
       if (!(d > 0 && d <= span)) continue;
       ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
@@ -95,9 +109,9 @@ double median_near(const Plane<float>& m, double centre, double half) {
   std::vector<long> hist(kSigmaBins, 0);
   long n = 0;
   const double scale = kSigmaBins / (2 * half);
-  for (int y = 0; y < m.height(); ++y) {
+  for (int y = 0; y < m.height(); y += kNoiseStride) {
     const float* row = m.row(y);
-    for (int x = 0; x < m.width(); ++x) {
+    for (int x = 0; x < m.width(); x += kNoiseStride) {
       const double d = row[x] - (centre - half);
       if (!(d >= 0 && d < 2 * half)) continue;
       ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
@@ -143,17 +157,21 @@ Plane<float> depth_from(const Disparity& d, double fb) {
 }
 
 Excess excess_over_reference(const Plane<float>& z_load, const Plane<float>& z_ref, const Gray8& measurable,
-                             double fb, int radius) {
+                             double fb, int radius, Executor* executor) {
+  SerialExecutor serial;
+  Executor& ex = executor ? *executor : serial;
   const int W = z_load.width(), H = z_load.height();
   Excess e;
-  e.raw.reset(W, H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float zl = z_load.at(x, y), zr = z_ref.at(x, y);
-      const bool ok = measurable.at(x, y) && std::isfinite(zl) && std::isfinite(zr) && zr > 0;
-      e.raw.at(x, y) = ok ? static_cast<float>(fb / zl - fb / zr) : kInf;
-    }
-  e.smooth = radius > 0 ? box_mean(e.raw, radius) : box_mean(e.raw, 0);
+  e.raw.reset(W, H, PlaneInit::kPixelsWritten);
+  ex.run(2, [&](int band) {
+    for (int y = band * H / 2; y < (band + 1) * H / 2; ++y)
+      for (int x = 0; x < W; ++x) {
+        const float zl = z_load.at(x, y), zr = z_ref.at(x, y);
+        const bool ok = measurable.at(x, y) && std::isfinite(zl) && std::isfinite(zr) && zr > 0;
+        e.raw.at(x, y) = ok ? static_cast<float>(fb / zl - fb / zr) : kInf;
+      }
+  });
+  e.smooth = box_mean(e.raw, std::max(0, radius), ex);
   return e;
 }
 
@@ -163,8 +181,8 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
   const int bins = std::max(8, static_cast<int>(2 * p.search_px / p.bin_px));
   std::vector<double> hist(static_cast<std::size_t>(bins), 0.0);
   long known = 0;
-  for (int y = 0; y < s.height(); ++y)
-    for (int x = 0; x < s.width(); ++x) {
+  for (int y = 0; y < s.height(); y += kNoiseStride)
+    for (int x = 0; x < s.width(); x += kNoiseStride) {
       const float a = s.at(x, y);
       if (!std::isfinite(a)) continue;
       ++known;
@@ -193,8 +211,8 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
   nf.sigma_px = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px));
   nf.sigma_raw_px = std::max(p.min_sigma_px, sigma_below(e.raw, centre, 2 * p.search_px));
   long empty = 0, below = 0;
-  for (int y = 0; y < s.height(); ++y)
-    for (int x = 0; x < s.width(); ++x) {
+  for (int y = 0; y < s.height(); y += kNoiseStride)
+    for (int x = 0; x < s.width(); x += kNoiseStride) {
       const float a = s.at(x, y);
       if (!std::isfinite(a)) continue;
       empty += std::fabs(a - centre) < 3 * nf.sigma_px ? 1 : 0;

@@ -12,6 +12,7 @@
 #include "sw/core/image/plane.hpp"
 #include "sw/core/measure/measurable.hpp"
 #include "sw/core/measure/plane_fit.hpp"
+#include "sw/core/util/executor.hpp"
 
 namespace sw::core {
 
@@ -27,7 +28,7 @@ struct Excess {
   Plane<float> raw, smooth;
 };
 [[nodiscard]] Excess excess_over_reference(const Plane<float>& z_load, const Plane<float>& z_ref, const Gray8& measurable,
-                                           double fb, int radius);
+                                           double fb, int radius, Executor* ex = nullptr);
 
 // The scene's own noise floor, from its empty parts: the peak of the
 // smoothed excess nearest zero is where the empty floor sits (offset, 0 on
