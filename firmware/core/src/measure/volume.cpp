@@ -133,6 +133,8 @@ void fill_invalid(Plane<float>& map) {
 
 namespace {
 
+double root_sum_sq(double a, double b) { return std::sqrt(a * a + b * b); }
+
 Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
   return {(x - rect.cx) / rect.f, (y - rect.cy) / rect.f, 1.0};
 }
@@ -144,6 +146,7 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 // parallel to it within kLowerPlaneDeg, that one is the reference (a hopper
 // whose rim shows more than its bottom). Repeated while one is found.
 constexpr double kLowerPlaneShare = 0.02, kLowerPlaneDeg = 5.0;
+constexpr double kLowerPlaneCos = 0.99619469809174553;  // cos 5 degrees (a literal: libm's last bit differs by platform)
 
 void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pix,
                   const PlaneFitParams& pp, Plane3& plane) {
@@ -162,7 +165,7 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eig
     q.min_inlier_fraction = kLowerPlaneShare * static_cast<double>(pts.size()) / static_cast<double>(below.size());
     Plane3 lower;
     if (!fit_plane(below, bpix, q, lower)) return;
-    if (std::acos(std::clamp(lower.n.dot(plane.n), -1.0, 1.0)) > kLowerPlaneDeg * M_PI / 180.0) return;
+    if (lower.n.dot(plane.n) < kLowerPlaneCos) return;
     // a small bottom's inlier band takes in the foot of its walls, all above
     // it: its offset is the median of its inliers', not their mean
     std::vector<double> off;
@@ -440,7 +443,7 @@ double threshold_height(const Rectification& rect, const Plane3& floor, double z
 // height h, h^2 / (2 tan a) per metre of edge.
 double unmeasured_edge_bound(const Rectification& rect, const Contact& c, const Plane<float>& height,
                              const Plane<float>& z_ref, const MeasureParams& p) {
-  const double tan_a = std::tan(p.shallowest_repose_deg * M_PI / 180.0);
+  const double tan_a = p.shallowest_repose_slope;
   double v = 0;
   for (const auto& [x, y] : c.contact) {
     const float h = height.at(x, y);  // measured heights only: the contact's own pixel
@@ -481,8 +484,10 @@ Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, dou
   const double sqrt3 = std::sqrt(3.0);
   Uncertainty u;
   add_component(u, "disparity_noise", nf.sigma_raw_px * std::sqrt(p.noise_corr_px * p.noise_corr_px * s.sum_zl4_sq) * k);
-  add_component(u, "subpixel_bias", p.subpixel_bias_px / sqrt3 * std::hypot(s.sum_zl4, s.sum_zr4) * k);
-  add_component(u, "calibration", std::fabs(s.volume) * std::hypot(3 * p.calib_b_rel_u, p.calib_f_rel_u));
+  // sqrt(a^2 + b^2), not std::hypot: glibc's hypot takes another path where
+  // FMA is fast (aarch64) and the last bit differs from x86-64's
+  add_component(u, "subpixel_bias", p.subpixel_bias_px / sqrt3 * root_sum_sq(s.sum_zl4, s.sum_zr4) * k);
+  add_component(u, "calibration", std::fabs(s.volume) * root_sum_sq(3 * p.calib_b_rel_u, p.calib_f_rel_u));
   add_component(u, "filled", p.fill_rel_u * std::fabs(s.filled_volume));
   add_component(u, "skirt_below_noise_floor", skirt_m3);
   add_component(u, "unmeasured_edge", unmeasured_m3 / sqrt3);
@@ -628,7 +633,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.skirt_tail_m3 = tail.correction_m3;
   if (unseen > p.max_unmeasured_share * std::fabs(r.volume_m3)) r.inconsistent |= kUnmeasuredContact;
   const double prism_u = 2.0 * p.prism_rel_u * std::fabs(r.volume_m3);
-  if (std::fabs(r.volume_prism_m3 - r.volume_m3) > std::hypot(r.volume_u_m3, prism_u)) r.inconsistent |= kPrismDisagrees;
+  if (std::fabs(r.volume_prism_m3 - r.volume_m3) > root_sum_sq(r.volume_u_m3, prism_u)) r.inconsistent |= kPrismDisagrees;
   r.volume_m3 += r.skirt_tail_m3;  // both integrals stop at the last ring: the tail past it, added to the result
   r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
   (void)f;

@@ -363,9 +363,21 @@ Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable,
   sk.rings = last_sig;
   if (last_sig >= 1) {
     sk.last_mean_px = mean[static_cast<std::size_t>(last_sig - 1)];
-    const double m1 = mean[0];
-    if (last_sig >= 3 && m1 > sk.last_mean_px && sk.last_mean_px > 0)
-      sk.decay_rings = (last_sig - 1) / std::log(m1 / sk.last_mean_px);
+    // the e-folding length: where the ring means fall to 1/e of the first
+    // ring's, interpolated between rings (no libm: its last bit differs by
+    // platform); the last significant ring where they do not
+    constexpr double kInvE = 0.36787944117144233;
+    const double target = mean[0] * kInvE;
+    if (last_sig >= 3 && mean[0] > 0) {
+      sk.decay_rings = last_sig - 1;
+      for (int k = 1; k < last_sig; ++k) {
+        const double a = mean[static_cast<std::size_t>(k - 1)], b = mean[static_cast<std::size_t>(k)];
+        if (b <= target) {
+          sk.decay_rings = (k - 1) + (a > b ? (a - target) / (a - b) : 0.0);
+          break;
+        }
+      }
+    }
   }
   const int keep = std::max(last_sig, margin_px);
   reg.region_px = 0;

@@ -46,7 +46,8 @@ struct MeasureParams {
   int noise_corr_px = 7;             // disparity errors are correlated over about this square (the census
                                      // window and the aggregation's reach)
   double fill_rel_u = 0.1;           // interpolated depths: 10 % of the volume they carry, standard
-  double shallowest_repose_deg = 25.0;  // bound of what lies past an unmeasured edge
+  double shallowest_repose_slope = 0.46630765815499858;  // tan 25 degrees, the shallowest angle of repose:
+                                                          // bound of what lies past an unmeasured edge
   double prism_rel_u = 0.0025;       // the prism sum's own discretisation (docs/volume.md: up to 0.3 %)
   double calib_f_rel_u = 0, calib_b_rel_u = 0;  // standard uncertainties of f and B (calib.yml *_std)
   // Gates.
