@@ -1,6 +1,8 @@
 // The stages of measure_volume on constructed inputs whose answers are known.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -307,6 +309,52 @@ TEST(MeasureVolume, ABoxOnAFloorAndATareFromAnotherScene) {
   const MeasureResult bad = measure_volume(r, other, load, p);
   EXPECT_FALSE(bad.valid());
   EXPECT_TRUE(bad.inconsistent & (kFloorOffset | kNoEmptyFloor | kBelowReference)) << bad.inconsistent;
+}
+
+
+// The empty hopper of a tilted rig: a rim platform, four walls at wall_deg
+// and a flat bottom `depth` under the rim (its half width 0.3 of the view's
+// half height, so that the rim is in view as a designer would mount it), all in the rectified camera's
+// frame, the bottom's plane at distance `bottom` (its normal tilted by
+// tilt_deg about x); disparity noise of sigma_px.
+Disparity hopper_disparity(const Rectification& r, double bottom, double depth, double wall_deg, double tilt_deg,
+                           float sigma_px, std::uint32_t seed) {
+  const double a = tilt_deg * M_PI / 180.0;
+  const Eigen::Vector3d n(0, std::sin(a), -std::cos(a)), e1(1, 0, 0), e2(0, std::cos(a), std::sin(a));
+  const double c = -bottom, tan_w = std::tan(wall_deg * M_PI / 180.0), half = 0.3 * bottom * r.height / (2 * r.f);
+  auto surface = [&](double u, double v) {  // height above the bottom
+    const double d = std::max(std::fabs(u), std::fabs(v)) - half;
+    return std::clamp(tan_w * d, 0.0, depth);
+  };
+  Disparity disp(r.width, r.height);
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, sigma_px);
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      const Eigen::Vector3d ray((x - r.cx) / r.f, (y - r.cy) / r.f, 1.0);
+      double lo = 0.1, hi = 10.0;  // the ray's depth: above the surface at lo, under it at hi
+      for (int it = 0; it < 60; ++it) {
+        const double t = 0.5 * (lo + hi);
+        const Eigen::Vector3d P = t * ray;
+        (n.dot(P) - c > surface(e1.dot(P), e2.dot(P)) ? lo : hi) = t;
+      }
+      disp.at(x, y) = static_cast<float>(r.f * r.baseline / lo) + noise(rng);
+    }
+  return disp;
+}
+
+// The reference of a hopper is its bottom, not its rim, whether the walls
+// are shallow (their foot spreads along the bottom's edge) or steep.
+TEST(MeasureVolume, AHopperIsReferencedToItsBottomAtEveryWallAngle) {
+  const Rectification r = rig(480, 360, 300.0, 0.12);
+  for (const double wall_deg : {30.0, 45.0, 65.0})
+    for (const std::uint32_t seed : {1u, 2u}) {
+      const Disparity tare = hopper_disparity(r, 2.0, 0.3, wall_deg, 6.0, 0.04f, seed);
+      const Disparity load = hopper_disparity(r, 2.0, 0.3, wall_deg, 6.0, 0.04f, seed + 100);
+      const MeasureResult m = measure_volume(r, tare, load, MeasureParams{});
+      EXPECT_NEAR(m.camera_height_m, 2.0, 0.002) << wall_deg << " deg, seed " << seed;  // 0.1 %
+      EXPECT_NEAR(m.tilt_deg, 6.0, 0.5) << wall_deg << " deg, seed " << seed;
+    }
 }
 
 }  // namespace

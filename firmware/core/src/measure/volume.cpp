@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -140,41 +141,82 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 }
 
 // The declared reference is the lowest extensive plane facing the camera:
-// the floor, or a hopper's bottom, not its rim. When the points under the
-// best plane hold another plane of at least kLowerPlaneShare of the view
-// (the share the best plane itself needs),
-// parallel to it within kLowerPlaneDeg, that one is the reference (a hopper
-// whose rim shows more than its bottom). Repeated while one is found.
+// the floor, or a hopper's bottom, not its rim. The points more than three
+// inlier bands under the best plane are binned by their height along its
+// normal (bins one band wide); the lowest three adjacent bins that hold
+// kLowerPlaneShare of the view (the share the best plane itself needs),
+// moved up to the fullest such triple nearby, locate a plane parallel to
+// the best one. That plane is then fitted to the points within one band of
+// it (least squares for the normal, the median for the offset: the foot of
+// the walls lies all above a small bottom), kRefits times, and kept when it
+// stays within kLowerPlaneDeg of parallel (a hopper's bottom is built
+// parallel to its rim). Repeated while one is found. A free RANSAC fit of
+// the lower plane was rejected: its candidates come from local triples
+// whose normals scatter by degrees at a far bottom's noise, and the one that
+// collected most points leaned into the foot of a wall (a hopper's bottom
+// 2.07 m away read 1.3 cm high, 3 degrees off).
 constexpr double kLowerPlaneShare = 0.02, kLowerPlaneDeg = 5.0;
 constexpr double kLowerPlaneCos = 0.99619469809174553;  // cos 5 degrees (a literal: libm's last bit differs by platform)
+constexpr int kRefits = 3;
 
-void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pix,
-                  const PlaneFitParams& pp, Plane3& plane) {
-  for (int level = 0; level < 3; ++level) {
-    std::vector<Eigen::Vector3d> below;
-    std::vector<Eigen::Vector2i> bpix;
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      if (plane.height_of(pts[i]) < -3 * pp.inlier_m) {
-        below.push_back(pts[i]);
-        bpix.push_back(pix[i]);
-      }
-    if (static_cast<double>(below.size()) < kLowerPlaneShare * static_cast<double>(pts.size())) return;
-    PlaneFitParams q = pp;
-    q.axis = plane.n;  // candidates parallel to the plane above (a wall between them is not one)
-    q.max_tilt_deg = kLowerPlaneDeg;
-    q.min_inlier_fraction = kLowerPlaneShare * static_cast<double>(pts.size()) / static_cast<double>(below.size());
-    Plane3 lower;
-    if (!fit_plane(below, bpix, q, lower)) return;
-    if (lower.n.dot(plane.n) < kLowerPlaneCos) return;
-    // a small bottom's inlier band takes in the foot of its walls, all above
-    // it: its offset is the median of its inliers', not their mean
-    std::vector<double> off;
-    for (const auto& b : below)
-      if (std::fabs(lower.height_of(b)) < pp.inlier_m) off.push_back(lower.n.dot(b));
-    if (!off.empty()) {
-      std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
-      lower.c = off[off.size() / 2];
+// Median of the heights within `band` of `centre`; `centre` when none is.
+double median_near(std::vector<double> h, double centre, double band) {
+  h.erase(std::remove_if(h.begin(), h.end(), [&](double v) { return std::fabs(v - centre) >= band; }), h.end());
+  if (h.empty()) return centre;
+  std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(h.size() / 2), h.end());
+  return h[h.size() / 2];
+}
+
+// `plane` fitted to the points within `band` of it: least squares for the
+// normal, the median for the offset. False when fewer than 3 points are.
+bool refit_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3& plane) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t m = 0;
+  for (const auto& q : pts)
+    if (std::fabs(plane.height_of(q)) < band) {
+      mean += q;
+      ++m;
     }
+  if (m < 3) return false;
+  mean /= static_cast<double>(m);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& q : pts)
+    if (std::fabs(plane.height_of(q)) < band) cov += (q - mean) * (q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
+  if (n.dot(plane.n) < 0) n = -n;
+  std::vector<double> off;
+  for (const auto& q : pts)
+    if (std::fabs(plane.height_of(q)) < band) off.push_back(n.dot(q));
+  plane.n = n;
+  plane.c = median_near(std::move(off), 0.0, std::numeric_limits<double>::infinity());
+  return true;
+}
+
+void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams& pp, Plane3& plane) {
+  const double need = kLowerPlaneShare * static_cast<double>(pts.size()), band = pp.inlier_m;
+  for (int level = 0; level < 3; ++level) {
+    // points under the plane, but not further under it than the camera is above it
+    std::vector<double> h;
+    for (const auto& q : pts) {
+      const double v = plane.height_of(q);
+      if (v < -3 * band && v > plane.c) h.push_back(v);
+    }
+    if (static_cast<double>(h.size()) < need) return;
+    const double lo = *std::min_element(h.begin(), h.end());
+    const int nb = static_cast<int>((-3 * band - lo) / band) + 1;
+    std::vector<double> count(static_cast<std::size_t>(nb) + 2, 0.0);  // one empty bin each side
+    for (const double v : h) count[static_cast<std::size_t>(std::min(nb - 1, static_cast<int>((v - lo) / band))) + 1] += 1;
+    auto slab = [&](int i) { return count[i - 1] + count[i] + count[i + 1]; };
+    int i = 1;
+    while (i <= nb && slab(i) < need) ++i;
+    if (i > nb) return;
+    while (i < nb && slab(i + 1) >= slab(i)) ++i;
+    Plane3 lower = plane;
+    lower.c = plane.c + median_near(std::move(h), lo + (i - 0.5) * band, band);
+    for (int k = 0; k < kRefits; ++k)
+      if (!refit_in_band(pts, band, lower)) return;
+    if (lower.n.dot(plane.n) < kLowerPlaneCos) return;
     plane = lower;
   }
 }
@@ -220,7 +262,7 @@ void reference_stage(const Rectification& rect, const Plane<float>& src, bool ha
       fill_invalid(z_ref);
   });
   if (!found) throw Error(ErrorCode::kNoTexture, "no floor plane found in the reference view");
-  lowest_plane(pts, pix, pp, r.floor);
+  lowest_plane(pts, pp, r.floor);
   r.camera_height_m = r.floor.distance_to_camera();
   r.tilt_deg = std::acos(std::clamp(-r.floor.n.z(), -1.0, 1.0)) * 180.0 / M_PI;
   r.reference = has_tare ? "the lowest extensive plane of the tare (the floor, or a hopper's bottom)"

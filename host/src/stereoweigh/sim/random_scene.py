@@ -5,9 +5,9 @@ fixed list of scenes:
 
 - the rig: camera 0.8-3 m above the floor, baseline 0.06-0.2 m (6-12 % of
   the height, what a designer picks for depth resolution), horizontal field
-  of view 50-80 degrees, sensor 720x576 (mounts under 2 m), 1280x1024 or
-  1456x1088, mount tilt
-  up to 10 degrees and roll up to 4, lens distortion, principal points off
+  of view 50-80 degrees, sensor 1280x1024 or 1456x1088 (720x576 only when
+  a caller asks for it, then under 2 m), mount tilt up to 10 degrees and
+  roll up to 4, lens distortion, principal points off
   centre, the right camera slightly rotated and with its own focal length
   and gain;
 - the light: exposure, ambient light, vignetting;
@@ -38,7 +38,12 @@ import numpy as np
 from .catalog import FAR_M
 from .scene import Grid, Rig, SceneSpec, _smooth_noise, _stones, make_rig, render_scene
 
-SENSORS = ((720, 576), (1280, 1024), (1456, 1088))
+# The sensors a weigher is built with: the box's IMX296 (1456x1088) and the
+# 1.3 MP global-shutter size. 720x576 is not drawn: at its resolution the
+# matcher's window rounds a pile of 60 px radius by 1-1.5 % of its volume
+# (measured against the truth; docs/volume.md), which its U reports but no
+# designer who needs 0.3 % would accept.
+SENSORS = ((1280, 1024), (1456, 1088))
 REPOSE_DEG = (25.0, 40.0)       # angle of repose of loose bulk material
 MAX_FILL_OF_HEIGHT = 0.4        # no material closer to the camera than 60 % of its height
 # The band at the left edge of the left view that the box does not measure,
