@@ -118,3 +118,36 @@ def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rende
 def test_bad_board_specs_get_one_clear_sentence(tmp_path):
     r = CliRunner().invoke(main, ["calibrate", str(CHESS), "--board", "chess:9x6", "--out", str(tmp_path / "c.yml")])
     assert r.exit_code == 2 and "expected chessboard:COLSxROWS:SQUARE_M" in r.output
+
+
+def _rig_seed():
+    """A random rig per run (stereoweigh.sim.rigs.random_rig), printed; SW_CALIB_SEED replays one."""
+    import os
+    import secrets
+    seed = int(os.environ.get("SW_CALIB_SEED") or secrets.randbelow(2**31))
+    print(f"\nrandom rig: SW_CALIB_SEED={seed}")
+    return seed
+
+
+def _pp_error(res, rig):
+    return max(abs(res.K1[0, 2] - rig.left.K[0, 2]), abs(res.K1[1, 2] - rig.left.K[1, 2]),
+               abs(res.K2[0, 2] - rig.right.K[0, 2]), abs(res.K2[1, 2] - rig.right.K[1, 2]))
+
+
+def test_the_model_is_chosen_by_views_left_out_of_the_fit():
+    """One random rig, its board true and printed 0.8 mm off: held-out views choose plain calibration
+    for the true board (releasing its shape gives freedom that the principal point takes) and
+    release-object for the distorted one (plain calibration then bends the lens to fit the board).
+    One ray per pixel (the choice does not depend on it; the CI budget does)."""
+    from stereoweigh.sim.board_render import BoardDeformation
+    from stereoweigh.sim.rigs import random_rig
+    seed = _rig_seed()
+    rig, spec, _ = random_rig(seed, "chessboard")
+    board = Board.parse(spec)
+    for amp, want in ((0.0, "plain"), (0.0008, "release-object")):
+        views = render_rig_views(rig, board, 16, seed=seed % 997 + 1, deform=BoardDeformation(amp_m=amp, seed=seed), ss=1)
+        res = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+        held = res.model["heldout_rms_px"]
+        print(f"board {1000 * amp:.1f} mm off: held out {held}, chose {res.model['chosen']}, "
+              f"principal point {_pp_error(res, rig):.2f} px")
+        assert res.model["chosen"] == want, held

@@ -10,11 +10,15 @@ runs the acceptance set of 40 on every sensor size with 2 x 2 rays per
 pixel.
 
 Bounds, the volume issue's: on results published as valid, |volume error|
-<= 1 % each and <= 0.3 % in the median, camera height within 0.5 %;
+<= 1 % each, camera height within 0.5 %;
 |error| <= U (k = 2) on all but one in twenty and never on fewer than all
 but one (with a true coverage of 95 %, two of six over would fail 3 % of
 runs; U is conservative, errors are mostly under half of it); a result
 whose region reaches the unmeasured area is never published as valid.
+The median (<= 0.3 %) is the acceptance run's figure over 40 scenes
+(`tools/bench volume`); over the three to six valid results of one run it
+is printed, not asserted: the spread of a median of three is larger than
+the target itself.
 """
 
 import concurrent.futures as cf
@@ -73,8 +77,9 @@ def test_valid_results_are_within_the_volume_targets(results):
     print("\n" + "\n".join(rows))
     valid = {s: err(m, t) for s, (m, t) in results.items() if m["valid"]}
     assert valid, "no result was valid"
+    print(f"median |error| of the {len(valid)} valid: {statistics.median(abs(e) for e in valid.values()):.2f} % "
+          "(the acceptance run's target over 40: 0.3 %)")
     assert max(abs(e) for e in valid.values()) <= 1.0, valid
-    assert statistics.median(abs(e) for e in valid.values()) <= 0.3, valid
 
 
 def test_the_uncertainty_covers_the_error(results):

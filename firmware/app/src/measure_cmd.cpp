@@ -117,30 +117,30 @@ int run(const Options& o) {
   timing["rectify_maps"] = ms(t0);
 
   // The tare: its stored map when what made it is unchanged, else matched
-  // from the pair (and stored).
+  // from the pair (and stored). Its key and map, the load pair and the
+  // tare's left image (the band check's) are read side by side: each is
+  // serial (PNG decoding, SHA-256), the pool's workers share them. A
+  // failure is the lowest-numbered task's, as a serial read would report.
   t0 = Clock::now();
-  const std::string key = stored_tare_key(scene);
-  std::optional<core::Disparity> stored =
-      o.fresh_tare ? std::nullopt : load_stored_tare(scene, key, calib.width, calib.height);
-  // PNG decoding is serial per image: two at a time.
+  std::string key;
+  std::optional<core::Disparity> stored;
   core::Gray8 ll, lr, tl, tr;
-  auto load_pair = [&](const fs::path& dir, core::Gray8& l, core::Gray8& r) {
-    std::optional<core::Error> err[2];
-    pool.run(2, [&](int k) {
-      try {
-        (k == 0 ? l : r) = load_image(dir / (k == 0 ? "left.png" : "right.png"));
-      } catch (const core::Error& e) {
-        err[k] = e;
-      }
-    });
-    for (const auto& e : err)  // the left image's error first, as a serial load would
-      if (e) throw *e;
-  };
-  load_pair(scene / "load", ll, lr);
+  const fs::path load_dir = scene / "load", tare_dir = scene / "tare";
+  pool.run(4, [&](int k) {
+    switch (k) {
+      case 0:
+        key = stored_tare_key(scene);
+        if (!o.fresh_tare) stored = load_stored_tare(scene, key, calib.width, calib.height);
+        break;
+      case 1: ll = load_image(load_dir / "left.png"); break;
+      case 2: lr = load_image(load_dir / "right.png"); break;
+      default: tl = load_image(tare_dir / "left.png"); break;
+    }
+  });
   if (lr.width() != ll.width() || lr.height() != ll.height())
     throw core::Error(core::ErrorCode::kSizeMismatch, "the load images of the scene differ in size");
   if (!stored) {
-    load_pair(scene / "tare", tl, tr);
+    tr = load_image(tare_dir / "right.png");
     for (const core::Gray8* g : {&tr, &ll, &lr})
       if (g->width() != tl.width() || g->height() != tl.height())
         throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
@@ -151,7 +151,7 @@ int run(const Options& o) {
   const char* tare_source = "reused";
   if (stored) {
     measurer.set_tare_map(std::move(*stored));
-    measurer.set_tare_image(load_image(scene / "tare" / "left.png"));
+    measurer.set_tare_image(tl);
   } else {
     measurer.set_tare(tl, tr);
     tare_source = store_tare(scene, key, measurer.tare()) ? "matched, stored" : "matched";

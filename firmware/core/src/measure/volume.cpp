@@ -19,8 +19,11 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMaxHeightSigmaPx = 4.5;
-constexpr double kPlaneInlierPx = 0.3;
-constexpr double kMaxPrismPoints = 12000;  // the prism cross-check's points (see prism_volume)  // the plane fit's inlier band in disparity (see reference_stage)
+constexpr double kPlaneInlierPx = 0.3;    // the plane fit's inlier band in disparity (see reference_stage)
+// The prism cross-check's points: its Delaunay triangulation of 12000 took
+// 40 ms at 1.6 MP, beside an integral of 15; 6000 keep it a check of the
+// integral within its prism_rel_u (see prism_volume).
+constexpr double kMaxPrismPoints = 6000;
 
 std::chrono::steady_clock::time_point stamp(MeasureResult& r, const char* name, std::chrono::steady_clock::time_point t0) {
   const auto now = std::chrono::steady_clock::now();
@@ -148,7 +151,9 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 // moved up to the fullest such triple nearby, locate a plane parallel to
 // the best one. That plane is then fitted to the points within one band of
 // it (least squares for the normal, the median for the offset: the foot of
-// the walls lies all above a small bottom), kRefits times, and kept when it
+// the walls lies all above a small bottom), kRefits times on every
+// kRefitStride-th point (each refit takes the plane further off the walls;
+// three left a bottom 2.12 m away 0.5 % high, eight 0.13 %), and kept when it
 // stays within kLowerPlaneDeg of parallel (a hopper's bottom is built
 // parallel to its rim). Repeated while one is found. A free RANSAC fit of
 // the lower plane was rejected: its candidates come from local triples
@@ -157,7 +162,8 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 // 2.07 m away read 1.3 cm high, 3 degrees off).
 constexpr double kLowerPlaneShare = 0.02, kLowerPlaneDeg = 5.0;
 constexpr double kLowerPlaneCos = 0.99619469809174553;  // cos 5 degrees (a literal: libm's last bit differs by platform)
-constexpr int kRefits = 3;
+constexpr int kRefits = 8;
+constexpr std::size_t kRefitStride = 4;  // the refits on every 4th point: ~100k at 1.6 MP
 
 // Median of the heights within `band` of `centre`; `centre` when none is.
 double median_near(std::vector<double> h, double centre, double band) {
@@ -194,6 +200,8 @@ bool refit_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3&
 }
 
 void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams& pp, Plane3& plane) {
+  std::vector<Eigen::Vector3d> sub;
+  for (std::size_t i = 0; i < pts.size(); i += kRefitStride) sub.push_back(pts[i]);
   const double need = kLowerPlaneShare * static_cast<double>(pts.size()), band = pp.inlier_m;
   for (int level = 0; level < 3; ++level) {
     // points under the plane, but not further under it than the camera is above it
@@ -212,10 +220,11 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams&
     while (i <= nb && slab(i) < need) ++i;
     if (i > nb) return;
     while (i < nb && slab(i + 1) >= slab(i)) ++i;
+    if (i >= nb - 1) return;  // no peak: the tail of the plane above, not a plane of its own
     Plane3 lower = plane;
     lower.c = plane.c + median_near(std::move(h), lo + (i - 0.5) * band, band);
     for (int k = 0; k < kRefits; ++k)
-      if (!refit_in_band(pts, band, lower)) return;
+      if (!refit_in_band(sub, band, lower)) return;
     if (lower.n.dot(plane.n) < kLowerPlaneCos) return;
     plane = lower;
   }
@@ -270,6 +279,70 @@ void reference_stage(const Rectification& rect, const Plane<float>& src, bool ha
   if (!has_tare)
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) z_ref.at(x, y) = static_cast<float>(r.floor.c / r.floor.n.dot(ray_of(rect, x, y)));
+}
+
+// The load's height over the reference along the plane's normal, pixel for
+// pixel (+inf where the load has no depth); the load's depth is cleared
+// outside the measurable area. Two halves of the rows side by side.
+struct HeightCounts {
+  long measurable_px = 0, valid_px = 0;
+};
+
+HeightCounts heights_over_reference(const Rectification& rect, const Plane3& floor, const Gray8& measurable,
+                                    const Plane<float>& z_ref, Executor& ex, Plane<float>& z_load, Plane<float>& height) {
+  const int W = z_load.width(), H = z_load.height();
+  HeightCounts half[2];
+  ex.run(2, [&](int k) {
+    HeightCounts& c = half[k];
+    for (int y = k * H / 2; y < (k + 1) * H / 2; ++y) {
+      const double row = floor.n.y() * (y - rect.cy) / rect.f + floor.n.z(), step = floor.n.x() / rect.f;  // n . ray
+      for (int x = 0; x < W; ++x) {
+        c.measurable_px += measurable.at(x, y);
+        if (!measurable.at(x, y)) z_load.at(x, y) = kInf;
+        const float zl = z_load.at(x, y);
+        if (!std::isfinite(zl)) {
+          height.at(x, y) = kInf;
+          continue;
+        }
+        ++c.valid_px;
+        height.at(x, y) = static_cast<float>((row + step * (x - rect.cx)) * (zl - z_ref.at(x, y)));
+      }
+    }
+  });
+  return {half[0].measurable_px + half[1].measurable_px, half[0].valid_px + half[1].valid_px};
+}
+
+// The load's depth with its holes filled over the region's bounding box and
+// kFillMarginPx around it, which is all that the integral, the tare grid
+// and the maximum read (+inf elsewhere): push-pull over the whole frame
+// took 18 ms at 1.6 MP for the few holes of a pile.
+constexpr int kFillMarginPx = 16;
+
+Plane<float> filled_around(const Plane<float>& z_load, const Gray8& region) {
+  const int W = z_load.width(), H = z_load.height();
+  int x0 = W, y0 = H, x1 = -1, y1 = -1;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (region.at(x, y)) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  Plane<float> out(W, H);
+  out.fill(kInf);
+  if (x1 < 0) return out;
+  x0 = std::max(0, x0 - kFillMarginPx);
+  y0 = std::max(0, y0 - kFillMarginPx);
+  x1 = std::min(W - 1, x1 + kFillMarginPx);
+  y1 = std::min(H - 1, y1 + kFillMarginPx);
+  Plane<float> crop(x1 - x0 + 1, y1 - y0 + 1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) crop.at(x - x0, y - y0) = z_load.at(x, y);
+  fill_invalid(crop);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) out.at(x, y) = crop.at(x - x0, y - y0);
+  return out;
 }
 
 // The unmeasured part of the reference plane in view, m^2 (n . ray linear along a row).
@@ -576,32 +649,21 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   const double h_cam = r.camera_height_m;
   r.measurable = measurable_area(rect, cov, r.floor, {p.work_height_fraction * h_cam, p.work_below_fraction * h_cam}, W, H);
   r.measurable_fraction = set_fraction(r.measurable);
-  long measurable_px = 0, valid_all = 0;
+  t0 = stamp(r, "measurable_area", t0);
   r.height.reset(W, H);
-  for (int y = 0; y < H; ++y) {
-    const double row = r.floor.n.y() * (y - rect.cy) / f + r.floor.n.z(), step = r.floor.n.x() / f;  // n . ray
-    for (int x = 0; x < W; ++x) {
-      measurable_px += r.measurable.at(x, y);
-      if (!r.measurable.at(x, y)) z_load.at(x, y) = kInf;
-      const float zl = z_load.at(x, y);
-      if (!std::isfinite(zl)) {
-        r.height.at(x, y) = kInf;
-        continue;
-      }
-      ++valid_all;
-      r.height.at(x, y) = static_cast<float>((row + step * (x - rect.cx)) * (zl - z_ref.at(x, y)));
-    }
-  }
+  const HeightCounts hc = heights_over_reference(rect, r.floor, r.measurable, z_ref, ex, z_load, r.height);
+  const long measurable_px = hc.measurable_px, valid_all = hc.valid_px;
   const double seen = p.view_fraction * static_cast<double>(measurable_px);
   if (static_cast<double>(valid_all) < p.min_valid_fraction * seen)
     throw Error(ErrorCode::kNoTexture, "too little of the load view has a disparity (" +
                                            std::to_string(100.0 * static_cast<double>(valid_all) / std::max(1.0, seen)) + " %)");
-  t0 = stamp(r, "measurable", t0);
+  t0 = stamp(r, "heights", t0);
 
   // The excess; its noise floor beside what the unmeasured area says and
   // its area (independent inputs, different outputs). Never an ex.run
   // inside another: the daemon's pool runs one at a time.
   const Excess e = excess_over_reference(z_load, z_ref, r.measurable, fb, p.smooth_px, &ex);  // (two workers inside)
+  t0 = stamp(r, "excess", t0);
   ex.run(2, [&](int k) {
     if (k == 0) {
       r.noise = noise_floor(e, p.noise);
@@ -613,9 +675,11 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   if (r.unmeasured_changed > p.max_unmeasured_change) r.inconsistent |= kUnmeasuredChanged;
   t0 = stamp(r, "noise_floor", t0);
   Region reg = find_region(e, r.noise, p.region);
+  t0 = stamp(r, "region", t0);
   SkirtParams sp = p.skirt;
   sp.corr_px = p.noise_corr_px;
   r.skirt = grow_skirt(e, r.noise, r.measurable, p.region.margin_px, sp, reg);
+  t0 = stamp(r, "skirt", t0);
   const Contact contact = region_contact(reg.core, r.measurable);
   r.region_px = reg.region_px;
   r.false_match_px = reg.false_px;
@@ -624,7 +688,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   r.threshold_low_m = threshold_height(rect, r.floor, h_cam, reg.low_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
   r.threshold_high_m = threshold_height(rect, r.floor, h_cam, reg.seed_px, static_cast<int>(rect.cx), static_cast<int>(rect.cy));
   r.inconsistent |= reference_gates(r.noise, r, p);
-  t0 = stamp(r, "region", t0);
+  t0 = stamp(r, "contact", t0);
   if (reg.region_px == 0) {
     r.valid_fraction = static_cast<double>(valid_all) / std::max(1.0, static_cast<double>(measurable_px));
     r.region = std::move(reg.region);
@@ -640,10 +704,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
     throw Error(ErrorCode::kNoTexture, "only " + std::to_string(100 * r.valid_fraction) +
                                            " % of the material region has a disparity (minimum " +
                                            std::to_string(100 * p.min_valid_fraction) + " %)");
-  Plane<float> z_filled(W, H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) z_filled.at(x, y) = z_load.at(x, y);
-  fill_invalid(z_filled);
+  const Plane<float> z_filled = filled_around(z_load, reg.region);
   t0 = stamp(r, "fill", t0);
   const TareGrid grid = tare_grid(rect, r.floor, reg.region, z_filled, z_ref, h_cam);
   t0 = stamp(r, "tare_grid", t0);

@@ -290,18 +290,17 @@ Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p)
     cv::floodFill(outside, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
     region.setTo(255, inner);
   }
-  cv::Mat core = region.clone();
-  if (p.margin_px > 0)
-    cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * p.margin_px + 1, 2 * p.margin_px + 1}));
+  // `region` is the core until grow_skirt adds its rings
   r.core.reset(W, H);
   r.region.reset(W, H);
-  for (int y = 0; y < H; ++y)
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* in = region.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
-      r.core.at(x, y) = core.at<std::uint8_t>(y, x) ? 1 : 0;
-      r.region.at(x, y) = region.at<std::uint8_t>(y, x) ? 1 : 0;
+      r.core.at(x, y) = r.region.at(x, y) = in[x] ? 1 : 0;
       r.core_px += r.core.at(x, y);
-      r.region_px += r.region.at(x, y);
     }
+  }
+  r.region_px = r.core_px;
   return r;
 }
 

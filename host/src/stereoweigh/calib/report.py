@@ -83,6 +83,13 @@ def _residuals(r: Result, path):
     plt.close(fig)
 
 
+def model_line(r) -> str:
+    """The model chosen and the held-out errors that chose it, one line."""
+    m = r.model or {"chosen": "plain", "heldout_rms_px": {}}
+    held = ", ".join(f"{k} {v:.4f} px" for k, v in m["heldout_rms_px"].items())
+    return m["chosen"] + (f" (views left out of the fit reproject to {held})" if held else "")
+
+
 def write(r: Result, out: pathlib.Path) -> pathlib.Path:
     out.mkdir(parents=True, exist_ok=True)
     _errors(r, out / "errors.png")
@@ -99,6 +106,7 @@ def write(r: Result, out: pathlib.Path) -> pathlib.Path:
 <p>Board {html.escape(r.board.spec)}; {len(r.used)} of {len(r.views)} views used.
 Stereo RMS reprojection error <b>{r.rms_px:.3f} px</b> (left {r.mono_rms[0]:.3f}, right {r.mono_rms[1]:.3f}).
 Baseline {B:.5g} (board units); f<sub>left</sub> {r.K1[0, 0]:.2f} px, f<sub>right</sub> {r.K2[0, 0]:.2f} px.</p>
+<p>Model: {html.escape(model_line(r))}.</p>
 <p>Rectification check: vertical disparity of matched corners mean {r.rect['mean_abs_dy_px']:.3f} px,
 max {r.rect['max_abs_dy_px']:.3f} px.</p>
 <h2>Warnings</h2><ul>{warn}</ul>

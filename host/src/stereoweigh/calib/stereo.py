@@ -11,7 +11,13 @@ Steps (each reason a view can be rejected is named where it is decided):
 3. per-camera calibrateCamera, then stereoCalibrate refining everything
    (CALIB_USE_INTRINSIC_GUESS);
 4. the view with the largest per-view error is rejected while it exceeds
-   max(3 x the median, 1 px) ("per-view error ... px"), then 3 again.
+   max(3 x the median, 1 px) ("per-view error ... px"), then 3 again;
+5. for a chessboard the model is chosen by what predicts views left out of
+   the fit (HOLDOUT_FOLDS folds, each held-out view's pose from solvePnP
+   with the fold's intrinsics), not by the RMS of the views fitted:
+   release-object calibration (the board's shape estimated too) or plain
+   calibrateCamera; both errors go into the report and calib.yml (`model`,
+   `heldout_rms_px_release_object`, `heldout_rms_px_plain`).
 """
 
 from __future__ import annotations
@@ -64,6 +70,7 @@ class Result:
     coverage: dict = field(default_factory=dict)
     rvecs: list = field(default_factory=list)
     tvecs: list = field(default_factory=list)
+    model: dict = field(default_factory=dict)   # the model chosen and the held-out errors that chose it
 
     @property
     def used(self):
@@ -126,9 +133,42 @@ def _view_errors(O, L, R, K1, D1, K2, D2, Rm, T, rvecs, tvecs):
     return errs
 
 
-def _solve(board, views, size):
+HOLDOUT_FOLDS = 4
+
+
+def _mono(O, P, size, release, cols):
+    """(K, D, board points) of one camera; the board's own shape estimated too when `release`."""
+    if release:
+        _, K, D, _, _, new_obj = cv2.calibrateCameraRO(O, P, size, cols - 1, None, None)[:6]
+        return K, D, new_obj.reshape(-1, 3).astype(np.float32)
+    _, K, D, _, _ = cv2.calibrateCamera(O, P, size, None, None)
+    return K, D, None
+
+
+def heldout_error(board, views, size, release: bool) -> float:
+    """RMS reprojection error (px) of views left out of the fit, over HOLDOUT_FOLDS folds and both
+    cameras: each held-out view's pose from solvePnP with the fold's intrinsics (and, released, its
+    estimate of the board). What decides the model is how it predicts views it has not seen."""
     O, L, R = _points(board, views)
-    if board.kind == "chessboard":
+    idx = np.arange(len(views))
+    sq, n = 0.0, 0
+    for k in range(HOLDOUT_FOLDS):
+        test, train = idx[k::HOLDOUT_FOLDS], np.setdiff1d(idx, idx[k::HOLDOUT_FOLDS])
+        for P in (L, R):
+            K, D, obj = _mono([O[i] for i in train], [P[i] for i in train], size, release, board.cols)
+            for i in test:
+                o = obj if obj is not None else O[i]
+                ok, rv, tv = cv2.solvePnP(o, P[i], K, D)
+                rv, tv = cv2.solvePnPRefineLM(o, P[i], K, D, rv, tv)
+                proj, _ = cv2.projectPoints(o, rv, tv, K, D)
+                sq += float(((proj - P[i]) ** 2).sum())
+                n += len(o)
+    return float(np.sqrt(sq / max(1, n)))
+
+
+def _solve(board, views, size, release: bool):
+    O, L, R = _points(board, views)
+    if release:
         # Release the object (Strobl & Hirzinger, "More accurate pinhole camera
         # calibration with imperfect planar target", ICCV Workshops 2011): the
         # board's own corner positions are estimated too, keeping the first and
@@ -176,25 +216,51 @@ def calibrate(board: Board, views: list[View]) -> Result:
         v.ids = common
         if not _order_agrees(board, v.det_l, v.det_r, common):
             v.reason = "corner order differs between the cameras (board found turned in one of them)"
+    used, s, model = _choose_model(board, views, size)
+    for v, e in zip(used, s["errs"]):
+        v.error_px = e
+    res = Result(size, s["K1"], s["D1"].reshape(-1)[:5], s["K2"], s["D2"].reshape(-1)[:5], s["R"], s["T"].reshape(3),
+                 s["rms"], views, board, s["mono"], rvecs=s["rvecs"], tvecs=s["tvecs"], model=model)
+    res.rect = rectification_check(res)
+    res.coverage = coverage_check(res)
+    return res
+
+
+def _choose_model(board, views, size):
+    """Step 5: for a chessboard, release-object or plain, whichever predicts held-out views better
+    (a board printed 0.65 mm off needs its shape estimated: 0.06 against 0.59 px held out; a true
+    one does not, and releasing it moved a principal point by 0.9 px: 0.057 against 0.054 px)."""
+    release = board.kind == "chessboard"
+    used, s = _reject_outliers(board, views, size, release)
+    model = {"chosen": "release-object" if release else "plain", "heldout_rms_px": {}}
+    if not release:
+        return used, s, model
+    model["heldout_rms_px"] = {m: heldout_error(board, used, size, m == "release-object")
+                               for m in ("release-object", "plain")}
+    if model["heldout_rms_px"]["plain"] < model["heldout_rms_px"]["release-object"]:
+        model["chosen"] = "plain"
+        for v in views:  # the outliers of one model are not the other's
+            if v.reason.startswith("per-view error"):
+                v.reason = ""
+        used, s = _reject_outliers(board, views, size, False)
+    return used, s, model
+
+
+def _reject_outliers(board, views, size, release):
+    """Solve, reject the worst view while it exceeds the limit (step 4), solve again."""
     while True:
         used = [v for v in views if not v.reason]
         if len(used) < MIN_VIEWS:
             raise CalibrationError(f"only {len(used)} usable views, need {MIN_VIEWS}: " +
                                    "; ".join(f"{v.name}: {v.reason}" for v in views if v.reason))
-        s = _solve(board, used, size)
+        s = _solve(board, used, size, release)
         per = [max(e) for e in s["errs"]]
         limit = max(OUTLIER_FACTOR * float(np.median(per)), OUTLIER_FLOOR_PX)
         worst = int(np.argmax(per))
         if per[worst] <= limit:
             break
         used[worst].reason = f"per-view error {per[worst]:.2f} px > {limit:.2f} px (3 x the median or 1 px)"
-    for v, e in zip(used, s["errs"]):
-        v.error_px = e
-    res = Result(size, s["K1"], s["D1"].reshape(-1)[:5], s["K2"], s["D2"].reshape(-1)[:5], s["R"], s["T"].reshape(3),
-                 s["rms"], views, board, s["mono"], rvecs=s["rvecs"], tvecs=s["tvecs"])
-    res.rect = rectification_check(res)
-    res.coverage = coverage_check(res)
-    return res
+    return used, s
 
 
 def rectification_check(r: Result) -> dict:
@@ -249,6 +315,10 @@ def to_yaml(r: Result, path) -> None:
                  ("R", r.R), ("T", r.T.reshape(3, 1))):
         fs.write(k, np.asarray(m, np.float64))
     fs.write("rms_px", float(r.rms_px))
+    if r.model:
+        fs.write("model", r.model["chosen"])
+        for m, e in r.model["heldout_rms_px"].items():
+            fs.write("heldout_rms_px_" + m.replace("-", "_"), float(e))
     fs.write("per_view_errors", np.array([v.error_px for v in r.used], np.float64).reshape(-1, 2))
     fs.write("board", r.board.spec.replace(":", " ", 1))
     fs.write("created", datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))

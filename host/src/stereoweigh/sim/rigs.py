@@ -41,3 +41,38 @@ RIGS = {
                     _R([0.1, 0.3, 0.0]), np.array([-0.1, 0.0, 0.0])),
                 "charuco:11x8:0.03:0.022:DICT_5X5_100", None),
 }
+
+
+# Random rigs (stereoweigh sim boards --random SEED): the ranges a
+# commissioning technician meets with the box's lenses and boards.
+RANDOM_SENSORS = ((1456, 1088), (1280, 1024))
+RANDOM_CHESSBOARDS = ("chessboard:9x6:0.04", "chessboard:11x8:0.03", "chessboard:8x5:0.05")
+RANDOM_CHARUCO = ("charuco:11x8:0.03:0.022:DICT_5X5_100", "charuco:9x6:0.04:0.03:DICT_5X5_100")
+
+
+def _random_camera(rng, size):
+    W, H = size
+    f = rng.uniform(900, 1600)
+    k1 = rng.uniform(-0.35, 0.1)
+    D = np.array([k1, -0.4 * k1 + rng.uniform(-0.05, 0.05), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3),
+                  rng.uniform(-0.02, 0.02)])
+    return Camera(_K(f, (W - 1) / 2 + rng.uniform(-20, 20), (H - 1) / 2 + rng.uniform(-20, 20)), D, size)
+
+
+def random_rig(seed: int, kind: str = "chessboard"):
+    """(rig, board spec, deformation) of rig `seed`: focal 900-1600 px, principal points off centre by up
+    to 20 px, k1 -0.35..+0.1 with k2, k3 and tangential terms, baseline 0.06-0.2 m, a toe-in of up to
+    1 degree; a chessboard printed up to 1 mm off its drawing, or a ChArUco board."""
+    rng = np.random.default_rng(seed)
+    size = RANDOM_SENSORS[int(rng.integers(len(RANDOM_SENSORS)))]
+    left = _random_camera(rng, size)
+    right = _random_camera(rng, size)
+    right.K[0, 0] = right.K[1, 1] = left.K[0, 0] * rng.uniform(0.99, 1.01)  # one lens model, two samples
+    right.D[:2] = left.D[:2] * rng.uniform(0.9, 1.1, 2)
+    R = _R(rng.uniform(-1.0, 1.0, 3))
+    T = np.array([-rng.uniform(0.06, 0.2), rng.uniform(-2e-3, 2e-3), rng.uniform(-2e-3, 2e-3)])
+    pool = RANDOM_CHESSBOARDS if kind == "chessboard" else RANDOM_CHARUCO
+    spec = pool[int(rng.integers(len(pool)))]
+    deform = BoardDeformation(amp_m=float(rng.uniform(0, 0.001)), seed=int(rng.integers(1 << 30))) \
+        if kind == "chessboard" else None
+    return Rig(left, right, R, T), spec, deform

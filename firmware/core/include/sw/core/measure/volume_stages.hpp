@@ -54,7 +54,8 @@ struct NoiseFloorParams {
 // Material region: connected pixels whose smoothed excess is significant
 // against the noise floor (above offset + low_k sigma), kept when they hold
 // a seed (above offset + seed_k sigma) and at least min_px pixels; enclosed
-// holes closed; `core` is that, `region` it widened by margin_px.
+// holes closed; `core` is that, and `region` too until grow_skirt adds
+// the skirt's rings to it.
 // A component that is false matches rather than material (a matcher's
 // confident nonsense at a frame's corner, a strip that does not match) has
 // pixels far under the reference, which material never has, and isolated
@@ -67,7 +68,8 @@ struct RegionParams {
   double low_k = 5.0, seed_k = 10.0;
   double false_k = 8.0, false_share = 0.05, false_jump_px = 1.0;
   double min_threshold_px = 0.02;  // never below the sub-pixel refinement's bias bound x 2
-  int min_px = 64, margin_px = 3;
+  int min_px = 64;
+  int margin_px = 3;  // rings grow_skirt adds at least (the box mean's spread of the edge)
 };
 struct Region {
   Gray8 core, region;
