@@ -151,3 +151,22 @@ def test_the_model_is_chosen_by_views_left_out_of_the_fit():
         print(f"board {1000 * amp:.1f} mm off: held out {held}, chose {res.model['chosen']}, "
               f"principal point {_pp_error(res, rig):.2f} px")
         assert res.model["chosen"] == want, held
+
+
+def test_sim_boards_writes_pairs_the_truth_and_the_board(tmp_path):
+    """`stereoweigh sim boards --random SEED`: pairs `calibrate` reads, the rig's truth and its board."""
+    from stereoweigh.calib.pairs import find_pairs
+    from stereoweigh.sim.rigs import random_rig
+    seed = _rig_seed()
+    r = CliRunner().invoke(main, ["sim", "boards", "--random", str(seed), "--views", "2", "--rays", "1",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    views, problems = find_pairs(tmp_path)
+    assert len(views) == 2 and not problems, problems
+    rig, spec, _ = random_rig(seed, "chessboard")
+    assert (tmp_path / "board.txt").read_text().strip() == spec
+    board = Board.parse(spec)
+    assert board.detect(views[0].left) is not None and board.detect(views[0].right) is not None
+    fs = cv2.FileStorage(str(tmp_path / "truth_calib.yml"), cv2.FILE_STORAGE_READ)
+    assert np.allclose(fs.getNode("K1").mat(), rig.left.K) and np.allclose(fs.getNode("T").mat().ravel(), rig.T)
+    assert views[0].left.shape == (rig.left.size[1], rig.left.size[0])

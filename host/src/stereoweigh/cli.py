@@ -63,6 +63,33 @@ def sim_scene(kind, seed, out, name, random_seed, camera_height, baseline, size_
     click.echo(json.dumps({k: v for k, v in truth.items() if k != "spec"}, indent=1))
 
 
+@sim.command("boards")
+@click.option("--random", "random_seed", type=int, required=True, help="the rig and board drawn from this seed")
+@click.option("--kind", type=click.Choice(["chessboard", "charuco"]), default="chessboard", show_default=True)
+@click.option("--views", "n_views", type=int, default=20, show_default=True)
+@click.option("--rays", type=click.IntRange(1, 4), default=2, show_default=True, help="rays per pixel side")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=pathlib.Path), required=True)
+def sim_boards(random_seed, kind, n_views, rays, out):
+    """Render calibration pairs of a random rig (leftNN.png/rightNN.png, for `calibrate`), its true
+    calibration (truth_calib.yml, the calib.yml format) and its board spec (board.txt)."""
+    import cv2
+
+    from .calib.boards import Board
+    from .sim.board_render import render_rig_views
+    from .sim.rigs import random_rig, write_truth
+
+    rig, spec, deform = random_rig(random_seed, kind)
+    out.mkdir(parents=True, exist_ok=True)
+    views = render_rig_views(rig, Board.parse(spec), n_views, seed=random_seed % 997 + 1, deform=deform, ss=rays)
+    for i, (left, right) in enumerate(views):
+        cv2.imwrite(str(out / f"left{i:02d}.png"), left)
+        cv2.imwrite(str(out / f"right{i:02d}.png"), right)
+    write_truth(rig, out / "truth_calib.yml")
+    (out / "board.txt").write_text(spec + "\n")
+    click.echo(f"{out}: {len(views)} pairs of board {spec} (printed {1000 * (deform.amp_m if deform else 0):.2f} mm "
+               f"off its drawing), truth in truth_calib.yml")
+
+
 @main.group()
 def diag() -> None:
     """Diagnostics of a box."""

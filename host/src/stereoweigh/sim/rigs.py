@@ -76,3 +76,14 @@ def random_rig(seed: int, kind: str = "chessboard"):
     deform = BoardDeformation(amp_m=float(rng.uniform(0, 0.001)), seed=int(rng.integers(1 << 30))) \
         if kind == "chessboard" else None
     return Rig(left, right, R, T), spec, deform
+
+
+def write_truth(rig: Rig, path) -> None:
+    """The rig's true calibration in the calib.yml format (FORMATS.md)."""
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", int(rig.left.size[0]))
+    fs.write("image_height", int(rig.left.size[1]))
+    for k, m in (("K1", rig.left.K), ("D1", rig.left.D.reshape(1, 5)), ("K2", rig.right.K),
+                 ("D2", rig.right.D.reshape(1, 5)), ("R", rig.R), ("T", np.asarray(rig.T).reshape(3, 1))):
+        fs.write(k, np.asarray(m, np.float64))
+    fs.release()
