@@ -320,7 +320,7 @@ TEST(MeasureVolume, ABoxOnAFloorAndATareFromAnotherScene) {
 Disparity hopper_disparity(const Rectification& r, double bottom, double depth, double wall_deg, double tilt_deg,
                            float sigma_px, std::uint32_t seed) {
   const double a = tilt_deg * M_PI / 180.0;
-  const Eigen::Vector3d n(0, std::sin(a), -std::cos(a)), e1(1, 0, 0), e2(0, std::cos(a), std::sin(a));
+  const Eigen::Vector3d n(0, std::sin(a), -std::cos(a)), e2(0, std::cos(a), std::sin(a));
   const double c = -bottom, tan_w = std::tan(wall_deg * M_PI / 180.0), half = 0.3 * bottom * r.height / (2 * r.f);
   auto surface = [&](double u, double v) {  // height above the bottom
     const double d = std::max(std::fabs(u), std::fabs(v)) - half;
@@ -329,14 +329,15 @@ Disparity hopper_disparity(const Rectification& r, double bottom, double depth, 
   Disparity disp(r.width, r.height);
   std::mt19937 rng(seed);
   std::normal_distribution<float> noise(0.0f, sigma_px);
+  constexpr int kBisections = 40;  // 10 m / 2^40: far below the noise, and cheap under the sanitizers
   for (int y = 0; y < r.height; ++y)
     for (int x = 0; x < r.width; ++x) {
-      const Eigen::Vector3d ray((x - r.cx) / r.f, (y - r.cy) / r.f, 1.0);
+      const double rx = (x - r.cx) / r.f, ry = (y - r.cy) / r.f;  // the ray (rx, ry, 1)
+      const double rn = n.y() * ry + n.z(), r1 = rx, r2 = e2.y() * ry + e2.z();
       double lo = 0.1, hi = 10.0;  // the ray's depth: above the surface at lo, under it at hi
-      for (int it = 0; it < 60; ++it) {
+      for (int it = 0; it < kBisections; ++it) {
         const double t = 0.5 * (lo + hi);
-        const Eigen::Vector3d P = t * ray;
-        (n.dot(P) - c > surface(e1.dot(P), e2.dot(P)) ? lo : hi) = t;
+        (t * rn - c > surface(t * r1, t * r2) ? lo : hi) = t;
       }
       disp.at(x, y) = static_cast<float>(r.f * r.baseline / lo) + noise(rng);
     }

@@ -7,6 +7,27 @@
 
 namespace sw::core {
 
+bool least_squares_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3& plane) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t m = 0;
+  for (const auto& q : pts)
+    if (std::fabs(plane.height_of(q)) < band) {
+      mean += q;
+      ++m;
+    }
+  if (m < 3) return false;
+  mean /= static_cast<double>(m);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& q : pts)
+    if (std::fabs(plane.height_of(q)) < band) cov += (q - mean) * (q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d nn = es.eigenvectors().col(0).normalized();
+  if (nn.dot(plane.n) < 0) nn = -nn;
+  plane.n = nn;
+  plane.c = nn.dot(mean);
+  return true;
+}
+
 bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pixel,
                const PlaneFitParams& p, Plane3& out, std::vector<std::uint8_t>* inlier) {
   const std::size_t n = pts.size();
@@ -33,10 +54,12 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen:
   const std::size_t stride = 1 + n / 20000;  // score on at most ~20k points
   // The scored points as separate coordinate arrays, so the count vectorises.
   std::vector<double> sx, sy, sz;
+  std::vector<Eigen::Vector3d> sub;
   for (std::size_t q = 0; q < n; q += stride) {
     sx.push_back(pts[q].x());
     sy.push_back(pts[q].y());
     sz.push_back(pts[q].z());
+    sub.push_back(pts[q]);
   }
   const std::size_t scored = sx.size();
   std::size_t best = 0;
@@ -62,26 +85,25 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen:
     }
   }
   if (best < 3 || static_cast<double>(best) < p.min_inlier_fraction * static_cast<double>(scored)) return false;
-  // Least squares on the inliers: the normal is the smallest principal axis.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t m = 0;
-  std::vector<std::uint8_t> in(n, 0);
-  for (std::size_t q = 0; q < n; ++q)
-    if (std::fabs(best_plane.height_of(pts[q])) < p.inlier_m) {
-      in[q] = 1;
-      mean += pts[q];
-      ++m;
-    }
-  mean /= static_cast<double>(m);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::size_t q = 0; q < n; ++q)
-    if (in[q]) cov += (pts[q] - mean) * (pts[q] - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d nn = es.eigenvectors().col(0);
-  if (nn.z() > 0) nn = -nn;
-  out.n = nn.normalized();
-  out.c = out.n.dot(mean);
-  if (inlier) *inlier = std::move(in);
+  // Local optimisation (LO-RANSAC: Chum, Matas and Kittler, "Locally
+  // optimized RANSAC", DAGM 2003): the best candidate comes from a local
+  // triple whose normal scatters by about a degree at a far floor's noise
+  // (24 px of a floor 1.6 m away are 3 cm). Least squares in a band that
+  // narrows from kLocalBands[0] bands to one pulls it onto the whole floor
+  // (on the scored points, then once on all);
+  // one pass on the candidate's own inliers left a floor 1.6 m away 1.1
+  // degrees off and 8 mm high (27 % of the floor in its band, 95 % in the
+  // true plane's).
+  static constexpr double kLocalBands[] = {3.0, 2.0, 1.5, 1.0, 1.0, 1.0};
+  Plane3 plane = best_plane;
+  for (const double w : kLocalBands)
+    if (!least_squares_in_band(sub, w * p.inlier_m, plane)) break;
+  least_squares_in_band(pts, p.inlier_m, plane);
+  out = plane;
+  if (inlier) {
+    inlier->assign(n, 0);
+    for (std::size_t q = 0; q < n; ++q) (*inlier)[q] = std::fabs(out.height_of(pts[q])) < p.inlier_m ? 1 : 0;
+  }
   return true;
 }
 

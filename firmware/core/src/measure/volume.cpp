@@ -2,7 +2,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -176,25 +175,11 @@ double median_near(std::vector<double> h, double centre, double band) {
 // `plane` fitted to the points within `band` of it: least squares for the
 // normal, the median for the offset. False when fewer than 3 points are.
 bool refit_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3& plane) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t m = 0;
-  for (const auto& q : pts)
-    if (std::fabs(plane.height_of(q)) < band) {
-      mean += q;
-      ++m;
-    }
-  if (m < 3) return false;
-  mean /= static_cast<double>(m);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& q : pts)
-    if (std::fabs(plane.height_of(q)) < band) cov += (q - mean) * (q - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
-  if (n.dot(plane.n) < 0) n = -n;
+  const Plane3 before = plane;
+  if (!least_squares_in_band(pts, band, plane)) return false;
   std::vector<double> off;
   for (const auto& q : pts)
-    if (std::fabs(plane.height_of(q)) < band) off.push_back(n.dot(q));
-  plane.n = n;
+    if (std::fabs(before.height_of(q)) < band) off.push_back(plane.n.dot(q));
   plane.c = median_near(std::move(off), 0.0, std::numeric_limits<double>::infinity());
   return true;
 }

@@ -1,6 +1,6 @@
 #pragma once
-// Robust plane fit: RANSAC on a subsample, then least squares on the
-// inliers (the reference floor, the box's height and tilt above it).
+// Robust plane fit: RANSAC on a subsample, then least squares in a
+// narrowing band around the best candidate (the reference floor, the box's height and tilt above it).
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -26,6 +26,12 @@ struct PlaneFitParams {
   int neighbourhood_px = 24;        // local triples are drawn from this radius
   double min_inlier_fraction = 0.02;
 };
+
+// `plane` replaced by the least-squares plane of the points within `band`
+// of it (the normal is their smallest principal axis, turned to the side of
+// the old one; the offset through their mean). False, and `plane` kept,
+// when fewer than 3 points are within the band.
+bool least_squares_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3& plane);
 
 // Candidate planes come from triples of points that are close in the image
 // (`pixel`, same order as `pts`): a small floor among hopper walls is found
