@@ -15,6 +15,7 @@ add_executable(sw_unit_tests
   unit/test_volume_stages.cpp
   unit/test_pfm_png.cpp
   unit/test_plane.cpp
+  unit/test_plane_fit.cpp
   unit/test_serial_port.cpp
   unit/test_simd_target.cpp
   unit/test_capture.cpp

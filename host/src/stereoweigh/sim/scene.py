@@ -278,7 +278,13 @@ def _cast(cam: Camera, surf: Grid, u, v, zmax, zmin=0.0):
     return C + t[..., None] * d
 
 
-def render(cam: Camera, other: Camera, surf: Grid, floor: Grid, stones: Grid, matmask: Grid, rig: Rig,
+def leds_of(left: Camera, right: Camera, rig: Rig):
+    """The rig's two LEDs, beside the lenses; they light both exposures of a pair alike (one
+    trigger fires them for both cameras), so a surface's shading is the same in both views."""
+    return [left.C + np.array([0, rig.led_offset_m, 0]), right.C + np.array([0, -rig.led_offset_m, 0])]
+
+
+def render(cam: Camera, leds, surf: Grid, floor: Grid, stones: Grid, matmask: Grid, rig: Rig,
            gain: float, rng, ss: int = 2):
     H, W = rig.height, rig.width
     zmax = float(surf.z.max()) + 0.01
@@ -286,8 +292,6 @@ def render(cam: Camera, other: Camera, surf: Grid, floor: Grid, stones: Grid, ma
     zmin = 0.0 if lowest >= 0 else lowest - 0.01  # 0 for floors that never sag below it (the catalogue's)
     acc = np.zeros((H, W), np.float32)
     vv, uu = np.mgrid[0:H, 0:W].astype(np.float32)
-    # the two LEDs, beside the lenses of this rig
-    leds = [cam.C + np.array([0, rig.led_offset_m, 0]), other.C + np.array([0, -rig.led_offset_m, 0])]
     for oy in (np.arange(ss) + 0.5) / ss - 0.5:
         for ox in (np.arange(ss) + 0.5) / ss - 0.5:
             P = _cast(cam, surf, uu + ox, vv + oy, zmax, zmin)
@@ -342,8 +346,8 @@ def render_scene(spec, surfaces, out: pathlib.Path, density_kg_m3: float | None 
     left, right, cal = make_rig(spec.rig)
     empty = Grid(matmask.x0, matmask.y0, matmask.cell, np.zeros_like(matmask.z))
     for name, surf, mm in (("tare", tare, empty), ("load", load, matmask)):
-        for cam, other, gain, side in ((left, right, 1.0, "left"), (right, left, spec.rig.gain_right, "right")):
-            img = render(cam, other, surf, floor, stones, mm, spec.rig, gain, rng, ss)
+        for cam, gain, side in ((left, 1.0, "left"), (right, spec.rig.gain_right, "right")):
+            img = render(cam, leds_of(left, right, spec.rig), surf, floor, stones, mm, spec.rig, gain, rng, ss)
             cv2.imwrite(str(out / name / f"{side}.png"), img)
     write_calib(out / "calib.yml", spec.rig, cal)
     t = truth(tare, load)
