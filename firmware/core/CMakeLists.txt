@@ -19,6 +19,7 @@ add_library(sw_core STATIC
   src/stereo/matcher.cpp
   src/stereo/narrow_sweep.cpp
   src/stereo/postprocess.cpp
+  src/stereo/recover.cpp
   src/stereo/refine.cpp
   src/stereo/pyramid_rows.cpp
   src/stereo/refine_rows.cpp

@@ -67,6 +67,25 @@ TEST(Matcher, ResultDoesNotDependOnThreadCount) {
   EXPECT_TRUE(same_bits(match(c.l, c.r, cones_params(), reversed).disp, ref.disp)) << "tasks last first";
 }
 
+// The thin-structure recovery works by tiles, split over the workers: the
+// same map on any, and it changes something on cones (its thin sticks).
+TEST(Matcher, RecoveryDoesNotDependOnThreadCount) {
+  const Pair c = load("cones");
+  MatcherParams p = cones_params();
+  p.recover.enabled = true;
+  SerialExecutor serial;
+  const MatchResult ref = match(c.l, c.r, p, serial);
+  EXPECT_GT(ref.recovered, 0);
+  for (int t : {2, 3}) {
+    app::ThreadPool pool(t);
+    const MatchResult m = match(c.l, c.r, p, pool);
+    EXPECT_TRUE(same_bits(m.disp, ref.disp)) << t << " threads";
+    EXPECT_EQ(m.recovered, ref.recovered);
+  }
+  ReversedSerialExecutor reversed;
+  EXPECT_TRUE(same_bits(match(c.l, c.r, p, reversed).disp, ref.disp)) << "tasks last first";
+}
+
 // The slot sweep (levels whose windows are all 16, 32 or 48 wide) and the
 // general sweep compute the same sums, so the same maps: cones to 79 (its
 // coarsest level, range 0..39, through three-chunk slots, the fine one

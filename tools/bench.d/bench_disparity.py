@@ -6,6 +6,13 @@ with exactly known disparity, rendered by stereoweigh.sim. Same range and
 threads for every matcher; median wall time of the compute over N runs;
 peak RSS of the process; bad-1, bad-2, MAE and density on non-occluded
 pixels (missing counted as bad); MDE/s = W x H x D / time.
+
+Then the hard pairs (stereoweigh.sim.hard_pairs: dark fills, steel walls,
+rods, cloth, fog), seeds drawn at run time unless --hard-seeds gives them:
+bad-2 of stereoweigh, of the reference census SGM over the full range
+(the same matcher with one level, census 5x5, 8 paths) and of OpenCV 3WAY
+with its holes counted as errors; the targets are at most 1.1 x the
+reference and never above 3WAY.
 """
 
 from __future__ import annotations
@@ -13,11 +20,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import secrets
 
 import cv2
 import numpy as np
 
 from common import OUT, ROOT, run_ours, run_opencv
+from stereoweigh.sim.hard_pairs import KINDS, hard_pair
 from stereoweigh.sim.stereo_pair import render_pair, terrain
 from stereoweigh.stereo.metrics import score
 from stereoweigh.stereo.pfm import read_pfm, write_pfm
@@ -40,6 +49,55 @@ def synthetic_pair():
     return d / "left.png", d / "right.png", gt, visible
 
 
+FULL_RANGE_CENSUS_SGM = ("--levels", "1", "--census", "5x5", "--paths", "8")
+
+
+def hard_pair_dir(kind, seed):
+    d = OUT / "hard" / f"{kind}-{seed}"
+    if not (d / "gt.pfm").exists():
+        d.mkdir(parents=True, exist_ok=True)
+        p = hard_pair(kind, seed)
+        cv2.imwrite(str(d / "left.png"), p.left)
+        cv2.imwrite(str(d / "right.png"), p.right)
+        write_pfm(d / "gt.pfm", np.where(p.occluded, np.inf, p.gt).astype(np.float32))  # +inf: not evaluated
+        (d / "ndisp").write_text(str(p.ndisp))
+    return d, read_pfm(d / "gt.pfm"), int((d / "ndisp").read_text())
+
+
+def hard_pairs(seeds, threads):
+    """bad-2 of the three matchers on each hard pair; the verdicts of the targets."""
+    rows = []
+    for seed in seeds:
+        for kind in KINDS:
+            d, gt, nd = hard_pair_dir(kind, seed)
+            bad2 = {}
+            for name, extra in (("stereoweigh", ()), ("stereoweigh --recover", ("--recover",)),
+                                ("census SGM full range", FULL_RANGE_CENSUS_SGM)):
+                run_ours(d / "left.png", d / "right.png", d / "out.pfm", nd - 1, threads, 1, extra)
+                bad2[name] = 100 * score(read_pfm(d / "out.pfm"), gt).bad2
+            run_opencv(d / "left.png", d / "right.png", d / "out.pfm", "3WAY", nd, threads, 1)
+            bad2["OpenCV 3WAY"] = 100 * score(read_pfm(d / "out.pfm"), gt).bad2
+            rows.append((kind, seed, bad2))
+    return rows
+
+
+def print_hard_pairs(rows):
+    print("\nhard pairs (640x480, bad-2 % on the pixels the right camera sees, holes counted as errors):\n")
+    print("| pair | seed | stereoweigh | x reference | --recover | x reference | census SGM full range | OpenCV 3WAY |")
+    print("|---|---|---|---|---|---|---|---|")
+    met = {"stereoweigh": 0, "stereoweigh --recover": 0}
+    for kind, seed, b in rows:
+        ref, cv = b["census SGM full range"], b["OpenCV 3WAY"]
+        cells = []
+        for name in met:
+            ok = b[name] <= 1.1 * ref and b[name] <= cv
+            met[name] += ok
+            cells.append(f"{b[name]:.2f} | {b[name] / max(ref, 1e-9):.2f}{'' if ok else ' MISSED'}")
+        print(f"| {kind} | {seed} | {' | '.join(cells)} | {ref:.2f} | {cv:.2f} |")
+    for name, n in met.items():
+        print(f"{name}: targets met on {n} of {len(rows)} hard pairs (bad-2 <= 1.1 x the reference and <= 3WAY)")
+
+
 def row(name, matcher, t, rss, sc, w, h, ndisp):
     return {"pair": name, "matcher": matcher, "time_s": t, "rss_mb": rss / 1024, "mde_s": w * h * ndisp / t / 1e6,
             **sc.as_dict()}
@@ -50,9 +108,18 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="Middlebury only")
+    ap.add_argument("--hard-seeds", type=int, nargs="*", default=None,
+                    help="seeds of the hard pairs (default: two drawn at run time)")
+    ap.add_argument("--hard-only", action="store_true", help="only the hard pairs")
     ap.add_argument("--rounds", type=int, default=3,
                     help="1.6 MP pair: rounds of stereoweigh then 3WAY, for the ratio's spread")
     a = ap.parse_args()
+    seeds = a.hard_seeds if a.hard_seeds is not None else [secrets.randbelow(2**31) for _ in range(2)]
+    print(f"hard pair seeds: --hard-seeds {' '.join(map(str, seeds))}", flush=True)
+    hard = hard_pairs(seeds, a.threads)
+    if a.hard_only:
+        print_hard_pairs(hard)
+        return
     results = []
     pairs = []
     for s in MIDDLEBURY:
@@ -122,7 +189,8 @@ def main():
     if ours:
         print("stages of the last stereoweigh run at 1.6 MP, D=256 (ms): " +
               ", ".join(f"{k} {v}" for k, v in ours["stages"]))
-    (OUT / "disparity.json").write_text(json.dumps(results, indent=1))
+    print_hard_pairs(hard)
+    (OUT / "disparity.json").write_text(json.dumps({"pairs": results, "hard": hard}, indent=1))
     print(f"\nresults: {OUT / 'disparity.json'}")
 
 

@@ -26,6 +26,7 @@ struct Options {
   std::string census = "5x5", levels = "auto";
   int paths = 8, p1 = -1, p2 = -1, threads = 1;
   bool no_refine = false;
+  bool recover = false;
   int uniqueness = -1, lr_tolerance = -1, speckle_size = -1, fill_max_area = -1, p2_gradient = -1;
   bool no_adaptive_p2 = false;
   bool wide_paths = false;
@@ -66,6 +67,7 @@ int run(const Options& o) {
   if (o.p2 > 0) p.sgm.p2 = o.p2;
   p.levels = o.levels == "auto" ? 0 : std::stoi(o.levels);
   p.refine = !o.no_refine;
+  p.recover.enabled = o.recover;
   if (o.uniqueness >= 0) p.sgm.uniqueness = o.uniqueness;
   if (o.lr_tolerance >= 0) p.sgm.lr_tolerance = o.lr_tolerance;
   if (o.speckle_size >= 0) p.speckle_size = o.speckle_size;
@@ -153,6 +155,7 @@ void add_disparity_command(CLI::App& app, int& exit_code) {
   c->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
   c->add_option("--png", o->png, "also write the disparity in colour");
   c->add_flag("--no-refine", o->no_refine, "skip the photometric sub-pixel refinement");
+  c->add_flag("--recover", o->recover, "recover thin structures the pyramid lost (full resolution; see docs/disparity.md)");
   c->add_option("--uniqueness", o->uniqueness, "percent the second best must exceed the best by")->check(CLI::Range(0, 99));
   c->add_option("--lr-tolerance", o->lr_tolerance, "left-right check tolerance, px")->check(CLI::Range(0, 64));
   c->add_option("--speckle-size", o->speckle_size, "largest speckle removed, px")->check(CLI::Range(0, 1 << 20));

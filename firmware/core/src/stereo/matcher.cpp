@@ -91,6 +91,11 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     r.times.emplace_back(tag + "speckle", ms_since(t0));
     coarse = std::move(d);
   }
+  if (p.recover.enabled && levels > 1) {  // one level searched the whole range: nothing was lost
+    t0 = Clock::now();
+    r.recovered = recover_thin_structures(left, right, p.min_disp, p.max_disp, p.recover, ex, coarse);
+    r.times.emplace_back("recover", ms_since(t0));
+  }
   if (p.refine) {
     t0 = Clock::now();
     StageTimes st;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sw/core/image/plane.hpp"
+#include "sw/core/stereo/recover.hpp"
 #include "sw/core/stereo/sgm.hpp"
 #include "sw/core/stereo/windows.hpp"
 #include "sw/core/util/executor.hpp"
@@ -36,6 +37,7 @@ struct MatcherParams {
   int coarse_speckle_size = 0;    // in full-resolution pixels, scaled by 1/4 per level (0 = off)
   float speckle_range = 2.0f;     // px at full resolution (scaled by 1/2 per level)
   int fill_max_area = 400;        // enclosed holes up to this many pixels are filled
+  RecoverParams recover;          // thin structures the pyramid lost, before the refinement (recover.hpp)
   bool refine = true;             // photometric sub-pixel refinement at full resolution
   int refine_radius = 3;          // window (2r+1)^2
   int refine_iterations = 2;
@@ -52,6 +54,7 @@ struct MatchResult {
   Gray8 filled;                   // 1 where a hole was filled
   StageTimes times;
   std::vector<LevelInfo> levels;  // coarsest first
+  int recovered = 0;              // pixels changed by the thin-structure recovery
 };
 
 inline constexpr int kAutoCoarseRange = 48;
