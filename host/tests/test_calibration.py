@@ -37,6 +37,14 @@ def test_classic_pairs_beat_the_plain_opencv_run_and_the_report_is_written(tmp_p
     assert rms < 0.40 and rms < reference, rms
     assert per_view.shape == (14, 2)
     print(f"chessboard_9x6: stereo RMS {rms:.3f} px (plain OpenCV {reference} px)")
+    print("\n".join(line for line in r.output.splitlines() if line.startswith(("model:", "uncertainty:"))))
+    # every parameter's standard deviation, and the two the volume's budget reads
+    for key, shape in (("K1_std", (1, 4)), ("D1_std", (1, 5)), ("K2_std", (1, 4)), ("D2_std", (1, 5)),
+                       ("R_std_deg", (1, 3)), ("T_std", (1, 3))):
+        assert fs.getNode(key).mat().shape == shape, key
+    f_std, b_std = fs.getNode("f_rect_std_px").real(), fs.getNode("baseline_std_m").real()
+    assert 0 < f_std < 0.01 * fs.getNode("K1").mat()[0, 0] and 0 < b_std < 0.01 * np.linalg.norm(fs.getNode("T").mat())
+    assert "uncertainty: f_rect" in r.output
     # the report's pictures exist, have the size drawn and are not blank
     sizes = {"errors.png": (350, 800), "coverage.png": (300, 800), "residuals.png": (450, 600),
              "rectified.png": (480, 1280)}
@@ -151,6 +159,24 @@ def test_the_model_is_chosen_by_views_left_out_of_the_fit():
         print(f"board {1000 * amp:.1f} mm off: held out {held}, chose {res.model['chosen']}, "
               f"principal point {_pp_error(res, rig):.2f} px")
         assert res.model["chosen"] == want, held
+        if amp == 0:
+            _assert_the_deviations_cover_the_errors(res, rig)
+
+
+def _assert_the_deviations_cover_the_errors(res, rig):
+    """The jackknife's standard deviations against the true rig: f_rect within 4 sigma, the baseline
+    within 4 sigma and 0.05 % (one rig per run is checked for a deviation far too small; on six rigs
+    f_rect was within 1.5 sigma on all, the baseline within 2 sigma on four and at 2.4 and 4.3 sigma
+    on two, 0.03 % and 0.06 %: what every view shares, the jackknife cannot see)."""
+    from stereoweigh.calib.stereo import rectified_focal
+    s = res.std
+    f_err = rectified_focal(res.K1, res.D1, res.K2, res.D2, res.size) - rectified_focal(
+        rig.left.K, rig.left.D, rig.right.K, rig.right.D, res.size)
+    b_err = float(np.linalg.norm(res.T) - np.linalg.norm(rig.T))
+    print(f"f_rect error {f_err:+.3f} px, std {s['f_rect_px'][0]:.3f}; baseline error {1e6 * b_err:+.1f} um, "
+          f"std {1e6 * s['baseline_m'][0]:.1f}")
+    assert abs(f_err) <= 4 * s["f_rect_px"][0] + 0.02
+    assert abs(b_err) <= 4 * s["baseline_m"][0] + 5e-4 * float(np.linalg.norm(rig.T))
 
 
 def test_sim_boards_writes_pairs_the_truth_and_the_board(tmp_path):

@@ -179,6 +179,7 @@ def calibrate_cmd(folder, spec, out, report, live, port, want, max_captures):
                f"{r.mono_rms[0]:.3f}, right {r.mono_rms[1]:.3f}), rectified vertical disparity mean "
                f"{r.rect['mean_abs_dy_px']:.3f} px")
     click.echo(f"model: {rep.model_line(r)}")
+    click.echo(f"uncertainty: {rep.uncertainty_line(r)}")
     if report:
         click.echo(f"report: {rep.write(r, report)}")
 

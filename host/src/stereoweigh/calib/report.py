@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .stereo import COVERAGE_GRID, Result, _points  # noqa: E402
+from .stereo import COVERAGE_GRID, Result, _points, rectified_focal  # noqa: E402
 
 PLOTS = ("errors.png", "coverage.png", "rectified.png", "residuals.png")
 
@@ -90,6 +90,20 @@ def model_line(r) -> str:
     return m["chosen"] + (f" (views left out of the fit reproject to {held})" if held else "")
 
 
+def uncertainty_line(r) -> str:
+    """The standard deviations that matter for depth, one line: rectified focal length, baseline,
+    principal points, and the relative depth uncertainty they give at any mount height
+    (z = f B / d: u_z / z = sqrt((u_f / f)^2 + (u_B / B)^2), before the disparity's own noise)."""
+    s = r.std
+    if not s:
+        return "not estimated (too few views)"
+    f, B = rectified_focal(r.K1, r.D1, r.K2, r.D2, r.size), float(np.linalg.norm(r.T))
+    rel = float(np.hypot(s["f_rect_px"][0] / f, s["baseline_m"][0] / B))
+    return (f"f_rect ± {s['f_rect_px'][0]:.3f} px, baseline ± {s['baseline_m'][0]:.3g} (board units), "
+            f"principal points ± {max(s['K1'][2:].max(), s['K2'][2:].max()):.2f} px; "
+            f"depth ± {100 * rel:.3f} % (1 sigma) at every mount height")
+
+
 def write(r: Result, out: pathlib.Path) -> pathlib.Path:
     out.mkdir(parents=True, exist_ok=True)
     _errors(r, out / "errors.png")
@@ -107,6 +121,7 @@ def write(r: Result, out: pathlib.Path) -> pathlib.Path:
 Stereo RMS reprojection error <b>{r.rms_px:.3f} px</b> (left {r.mono_rms[0]:.3f}, right {r.mono_rms[1]:.3f}).
 Baseline {B:.5g} (board units); f<sub>left</sub> {r.K1[0, 0]:.2f} px, f<sub>right</sub> {r.K2[0, 0]:.2f} px.</p>
 <p>Model: {html.escape(model_line(r))}.</p>
+<p>Uncertainty (jackknife over the views): {html.escape(uncertainty_line(r))}.</p>
 <p>Rectification check: vertical disparity of matched corners mean {r.rect['mean_abs_dy_px']:.3f} px,
 max {r.rect['max_abs_dy_px']:.3f} px.</p>
 <h2>Warnings</h2><ul>{warn}</ul>

@@ -17,7 +17,14 @@ Steps (each reason a view can be rejected is named where it is decided):
    with the fold's intrinsics), not by the RMS of the views fitted:
    release-object calibration (the board's shape estimated too) or plain
    calibrateCamera; both errors go into the report and calib.yml (`model`,
-   `heldout_rms_px_release_object`, `heldout_rms_px_plain`).
+   `heldout_rms_px_release_object`, `heldout_rms_px_plain`);
+6. the standard deviation of every parameter by a delete-a-group jackknife
+   (JACKKNIFE_GROUPS solves of the chosen model, each without one group of
+   views; Efron and Stein, Ann. Statist. 9, 1981): the scatter of what the
+   views say, board and detection errors included, not only the fit's
+   residual; propagated to the rectified focal length and the baseline
+   (`f_rect_std_px`, `baseline_std_m`, which the volume's uncertainty
+   budget reads) and written as `*_std` keys.
 """
 
 from __future__ import annotations
@@ -71,6 +78,7 @@ class Result:
     rvecs: list = field(default_factory=list)
     tvecs: list = field(default_factory=list)
     model: dict = field(default_factory=dict)   # the model chosen and the held-out errors that chose it
+    std: dict = field(default_factory=dict)     # standard deviations of the parameters (jackknife_std)
 
     @property
     def used(self):
@@ -189,6 +197,53 @@ def _solve(board, views, size, release: bool):
                 errs=errs, rvecs=list(rvecs), tvecs=list(tvecs))
 
 
+JACKKNIFE_GROUPS = 6
+
+
+def rectified_focal(K1, D1, K2, D2, size) -> float:
+    """The rectified focal length as the firmware forms it (rectification.cpp): the smaller fy,
+    shrunk for barrel distortion as OpenCV does."""
+    w, h = size
+    f = np.inf
+    for K, D in ((K1, D1), (K2, D2)):
+        fc, k1 = float(K[1, 1]), float(np.ravel(D)[0])
+        if k1 < 0:
+            fc *= 1 + k1 * (w * w + h * h) / (4 * fc * fc)
+        f = min(f, fc)
+    return f
+
+
+def _parameters(s, size) -> dict:
+    """The quantities whose uncertainty is reported, from one solve."""
+    K1, K2 = s["K1"], s["K2"]
+    return {"K1": np.array([K1[0, 0], K1[1, 1], K1[0, 2], K1[1, 2]]), "D1": np.ravel(s["D1"])[:5],
+            "K2": np.array([K2[0, 0], K2[1, 1], K2[0, 2], K2[1, 2]]), "D2": np.ravel(s["D2"])[:5],
+            "R_deg": np.degrees(cv2.Rodrigues(s["R"])[0].ravel()), "T": np.ravel(s["T"]),
+            "f_rect_px": np.array([rectified_focal(s["K1"], s["D1"], s["K2"], s["D2"], size)]),
+            "baseline_m": np.array([float(np.linalg.norm(s["T"]))])}
+
+
+def jackknife_std(board, used, size, release: bool) -> dict:
+    """Step 6: standard deviations of _parameters, delete-a-group jackknife over the used views.
+    Each solve is a whole one (a subset solve started from the full solution stops near it: the
+    principal points' deviations came out 3 to 9 times under their errors)."""
+    g = min(JACKKNIFE_GROUPS, len(used))
+    idx = np.arange(len(used))
+    runs = []
+    for k in range(g):
+        keep = [used[i] for i in np.setdiff1d(idx, idx[k::g])]
+        if len(keep) < MIN_VIEWS - 1:
+            continue
+        runs.append(_parameters(_solve(board, keep, size, release), size))
+    if len(runs) < 3:
+        return {}
+    out = {}
+    for key in runs[0]:
+        a = np.stack([r[key] for r in runs])
+        out[key] = np.sqrt((len(runs) - 1) / len(runs) * ((a - a.mean(0)) ** 2).sum(0))
+    return out
+
+
 def calibrate(board: Board, views: list[View]) -> Result:
     if not views:
         raise CalibrationError("no image pairs")
@@ -223,6 +278,7 @@ def calibrate(board: Board, views: list[View]) -> Result:
                  s["rms"], views, board, s["mono"], rvecs=s["rvecs"], tvecs=s["tvecs"], model=model)
     res.rect = rectification_check(res)
     res.coverage = coverage_check(res)
+    res.std = jackknife_std(board, used, size, model["chosen"] == "release-object")
     return res
 
 
@@ -306,6 +362,14 @@ def coverage_check(r: Result) -> dict:
     return out
 
 
+# calib.yml's names of the standard deviations (FORMATS.md), and whether each is one number:
+# K*_std fx fy cx cy (px); D*_std k1 k2 p1 p2 k3; R_std_deg the rotation vector's components;
+# T_std (the unit of the square size).
+STD_KEYS = {"K1": ("K1_std", False), "D1": ("D1_std", False), "K2": ("K2_std", False), "D2": ("D2_std", False),
+            "R_deg": ("R_std_deg", False), "T": ("T_std", False), "f_rect_px": ("f_rect_std_px", True),
+            "baseline_m": ("baseline_std_m", True)}
+
+
 def to_yaml(r: Result, path) -> None:
     """calib.yml as FORMATS.md defines it (T in metres when the square size is in metres)."""
     fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
@@ -319,6 +383,9 @@ def to_yaml(r: Result, path) -> None:
         fs.write("model", r.model["chosen"])
         for m, e in r.model["heldout_rms_px"].items():
             fs.write("heldout_rms_px_" + m.replace("-", "_"), float(e))
+    for k, v in r.std.items():
+        name, scalar = STD_KEYS[k]
+        fs.write(name, float(v[0]) if scalar else np.asarray(v, np.float64).reshape(1, -1))
     fs.write("per_view_errors", np.array([v.error_px for v in r.used], np.float64).reshape(-1, 2))
     fs.write("board", r.board.spec.replace(":", " ", 1))
     fs.write("created", datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))
