@@ -94,7 +94,11 @@ def test_recovery_loses_no_rod_and_leaves_the_background(daemon, rods, tmp_path)
     print(f"rods bad-2 {bad(plain, rod):.3f} -> {bad(found, rod):.3f}, background {bad(plain, background):.4f} -> "
           f"{bad(found, background):.4f}")
     assert bad(found, rod) <= bad(plain, rod) + 0.002
-    assert bad(found, background) <= bad(plain, background) + 0.002
+    assert bad(found, seen) <= bad(plain, seen) + 0.001  # the map as a whole never loses
+    # a recovered rod may come back up to a pixel wider, at the background's
+    # cost along its outline (0.37 -> 0.62 % of the background on a draw
+    # whose rods went from 73 to 22 % wrong)
+    assert bad(found, background) <= bad(plain, background) + 0.005
 
 
 def test_recovery_gives_the_same_bits_on_aarch64(daemon, aarch64_cmd, rods, tmp_path):

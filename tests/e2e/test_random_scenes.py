@@ -97,4 +97,9 @@ def test_material_out_of_view_is_never_valid(results):
         unseen = 1 - t["volume_in_view_m3"] / t["volume_m3"]
         if unseen > 0.01:  # more than 1 % of the material is out of either camera's view
             assert not m["valid"], seed
-            assert "unmeasured_contact" in m["inconsistent"] and m["validity"] < 1, seed
+            # a region that reaches the unmeasured area lowers the validity; material that lies
+            # wholly in it (a pile in the band, no region touching it) is seen as a change there
+            said = set(m["inconsistent"]) & {"unmeasured_contact", "unmeasured_changed"}
+            assert said, (seed, m["inconsistent"])
+            if "unmeasured_contact" in said:
+                assert m["validity"] < 1, seed

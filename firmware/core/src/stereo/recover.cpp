@@ -96,20 +96,6 @@ struct Pass {
   [[nodiscard]] std::size_t tile_of(int x, int y) const {
     return static_cast<std::size_t>(y / p.tile) * cols + static_cast<std::size_t>(x / p.tile);
   }
-  struct Box {
-    int x0, x1, y0, y1;
-  };
-  [[nodiscard]] Box bounds(std::size_t k) const {
-    const int x0 = static_cast<int>(k % cols) * p.tile, y0 = static_cast<int>(k / cols) * p.tile;
-    return {x0, std::min(v.width, x0 + p.tile), y0, std::min(v.height, y0 + p.tile)};
-  }
-  template <class F>
-  void pixels(std::size_t k, F f) const {  // f(x, y, i) over tile k's pixels (not for the popcount loops:
-                                           // a lambda does not inherit their target)
-    const int x0 = static_cast<int>(k % cols) * p.tile, y0 = static_cast<int>(k / cols) * p.tile;
-    for (int y = y0; y < std::min(v.height, y0 + p.tile); ++y)
-      for (int x = x0; x < std::min(v.width, x0 + p.tile); ++x) f(x, y, static_cast<std::size_t>(y) * v.width + x);
-  }
   template <class F>
   void around(std::size_t k, F f) const {  // f(j) over tile k and its 8 neighbours
     const int tx = static_cast<int>(k % cols), ty = static_cast<int>(k / cols);
@@ -132,34 +118,36 @@ inline int rounded(const Pass& s, const Disparity& disp, int x, int y) {
   return d < 0 ? 9 * kBits : box_cost(v, rw, x, d);
 }
 
-// Tile k's rounded disparities, costs, cost sum, histogram and whether
-// any cost passes the suspects' floor, on the pixels of even column and
-// row (a structure two pixels wide holds one in every other row; the
+// The rounded disparities, costs, cost sums, histograms and whether any
+// cost passes the suspects' floor of tiles c0 .. c1 - 1 of a tile row, on
+// the pixels of even column and row (a structure two pixels wide holds one in every other row; the
 // suspects' neighbours are looked at when the search comes to them).
-SW_POPCOUNT_CLONES void scan_tile(Pass& s, const Disparity& disp, std::size_t k) {
+SW_POPCOUNT_CLONES void scan_tiles(Pass& s, const Disparity& disp, int row, int c0, int c1) {
   const int floor_cost = 9 * s.p.suspect_bits;
-  std::uint16_t* h = s.hist.data() + k * static_cast<std::size_t>(s.span);
-  std::fill(h, h + s.span, std::uint16_t{0});
-  std::uint32_t total = 0, n = 0;
-  bool hot = false;
-  const Pass::Box b = s.bounds(k);
-  for (int y = b.y0; y < b.y1; y += 2) {
+  const std::size_t first = static_cast<std::size_t>(row) * s.cols, span = static_cast<std::size_t>(s.span);
+  for (std::size_t k = first + c0; k < first + c1; ++k) {
+    std::fill_n(s.hist.data() + k * span, span, std::uint16_t{0});
+    s.sum[k] = s.area[k] = 0;
+    s.hot[k] = 0;
+  }
+  // row by row across the tiles (tile by tile, the strided reads of the
+  // maps missed the caches: 41 % of the stage on one load)
+  const int x0 = c0 * s.p.tile, x1 = std::min(s.v.width, c1 * s.p.tile);
+  const int y0 = row * s.p.tile, y1 = std::min(s.v.height, y0 + s.p.tile);
+  for (int y = y0; y < y1; y += 2) {
     const Rows3 rw = rows_around(s.v, y);
-    for (int x = b.x0; x < b.x1; x += 2) {
-      const std::size_t i = static_cast<std::size_t>(y) * s.v.width + x;
+    for (int x = x0; x < x1; x += 2) {
+      const std::size_t i = static_cast<std::size_t>(y) * s.v.width + x, k = first + static_cast<std::size_t>(x / s.p.tile);
       const int d = rounded(s, disp, x, y);
       s.di[i] = static_cast<std::int16_t>(d);
       const int c = own_cost(s.v, rw, x, d);
       s.cost[i] = static_cast<std::uint16_t>(c);
-      total += static_cast<std::uint32_t>(c);
-      ++n;
-      hot |= c > floor_cost;
-      if (d >= 0) ++h[d - s.lo];
+      s.sum[k] += static_cast<std::uint32_t>(c);
+      ++s.area[k];
+      s.hot[k] |= c > floor_cost ? 1 : 0;
+      if (d >= 0) ++s.hist[k * span + static_cast<std::size_t>(d - s.lo)];
     }
   }
-  s.sum[k] = total;
-  s.area[k] = n;
-  s.hot[k] = hot ? 1 : 0;
 }
 
 // The peaks of the histogram of tile k's 3x3 tiles (a bin and its two
@@ -233,30 +221,36 @@ constexpr int kShortlist = 3;  // candidates whose 3x3 cost is computed, of the 
 
 // Tile k's suspects searched: found[i] is the disparity a suspect would
 // take, -1 for the others.
-SW_POPCOUNT_CLONES void search_tile(Pass& s, const Disparity& disp, std::size_t k) {
-  std::uint64_t total = 0, area = 0;
-  s.around(k, [&](std::size_t j) {
-    total += s.sum[j];
-    area += s.area[j];
-  });
+SW_POPCOUNT_CLONES void search_row(Pass& s, const Disparity& disp, const std::vector<std::uint8_t>& wanted, int row) {
+  const std::size_t first = static_cast<std::size_t>(row) * s.cols;
+  std::vector<std::uint64_t> total(static_cast<std::size_t>(s.cols), 0), area(total.size(), 0);
+  for (int c = 0; c < s.cols; ++c)
+    s.around(first + static_cast<std::size_t>(c), [&](std::size_t j) {
+      total[static_cast<std::size_t>(c)] += s.sum[j];
+      area[static_cast<std::size_t>(c)] += s.area[j];
+    });
   const int floor_cost = 9 * s.p.suspect_bits;
-  const Pass::Box b = s.bounds(k);
-  for (int y0 = b.y0; y0 < b.y1; y0 += 2)
-    for (int x0 = b.x0; x0 < b.x1; x0 += 2) {
+  const int y_begin = row * s.p.tile, y_end = std::min(s.v.height, y_begin + s.p.tile);
+  for (int y0 = y_begin; y0 < y_end; y0 += 2) {
+    const Rows3 rows[2] = {rows_around(s.v, y0), rows_around(s.v, std::min(y0 + 1, y_end - 1))};
+    for (int x0 = 0; x0 < s.v.width; x0 += 2) {
+      const std::size_t c = static_cast<std::size_t>(x0 / s.p.tile), k = first + c;
+      if (!wanted[k]) continue;
       const int c0 = s.cost[static_cast<std::size_t>(y0) * s.v.width + x0];
-      if (c0 <= floor_cost || 2 * static_cast<std::uint64_t>(c0) * area <= 3 * total) continue;  // not a suspect
+      if (c0 <= floor_cost || 2 * static_cast<std::uint64_t>(c0) * area[c] <= 3 * total[c]) continue;  // not a suspect
       // the suspect and the three pixels of its 2x2 cell
-      for (int y = y0; y < std::min(b.y1, y0 + 2); ++y) {
-        const Rows3 rw = rows_around(s.v, y);
-        for (int x = x0; x < std::min(b.x1, x0 + 2); ++x) {
+      for (int y = y0; y < std::min(y_end, y0 + 2); ++y) {
+        const Rows3& rw = rows[y - y0];
+        for (int x = x0; x < std::min(s.v.width, x0 + 2); ++x) {
           const std::size_t i = static_cast<std::size_t>(y) * s.v.width + x;
-          const int d_now = (x == x0 && y == y0) ? s.di[i] : rounded(s, disp, x, y);
-          const int c_now = (x == x0 && y == y0) ? c0 : own_cost(s.v, rw, x, d_now);
+          const bool sampled = x == x0 && y == y0;
+          const int d_now = sampled ? s.di[i] : rounded(s, disp, x, y);
+          const int c_now = sampled ? c0 : own_cost(s.v, rw, x, d_now);
           if (c_now <= floor_cost) continue;
-          int c = 0;
-          const int d = best_candidate(s, rw, k, x, false, &c);
+          int cost = 0;
+          const int d = best_candidate(s, rw, k, x, false, &cost);
           if (d < 0 || (d_now >= 0 && std::abs(d - d_now) <= 1)) continue;
-          if (4 * c >= 3 * c_now) continue;  // not clearly better
+          if (4 * cost >= 3 * c_now) continue;  // not clearly better
           int c_back = 0;
           const int back = best_candidate(s, rw, k, x - d, true, &c_back);
           if (back < 0 || std::abs(back - d) > 1) continue;  // the right view disagrees
@@ -264,28 +258,30 @@ SW_POPCOUNT_CLONES void search_tile(Pass& s, const Disparity& disp, std::size_t 
         }
       }
     }
+  }
 }
 
-// Tile k's found disparities that enough neighbours share go into the map.
-int keep_tile(const Pass& s, std::size_t k, Disparity& disp) {
-  int changed = 0;
+// The found disparities of a tile row that enough neighbours share go into
+// the map; `kept` counts them by tile.
+void keep_row(const Pass& s, int row, Disparity& disp, std::vector<int>& kept) {
   const int W = s.v.width, H = s.v.height;
-  s.pixels(k, [&](int x, int y, std::size_t i) {
-    const int d = s.found[i];
-    if (d < 0) return;
-    int agree = 0;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int xx = x + dx, yy = y + dy;
-        if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-        const int q = s.found[static_cast<std::size_t>(yy) * W + xx];
-        agree += q >= 0 && std::abs(q - d) <= 1 ? 1 : 0;
-      }
-    if (agree < s.p.min_agreeing) return;
-    disp.at(x, y) = static_cast<float>(d);
-    ++changed;
-  });
-  return changed;
+  const int y_begin = row * s.p.tile, y_end = std::min(H, y_begin + s.p.tile);
+  for (int y = y_begin; y < y_end; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int d = s.found[static_cast<std::size_t>(y) * W + x];
+      if (d < 0) continue;
+      int agree = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+          const int q = s.found[static_cast<std::size_t>(yy) * W + xx];
+          agree += q >= 0 && std::abs(q - d) <= 1 ? 1 : 0;
+        }
+      if (agree < s.p.min_agreeing) continue;
+      disp.at(x, y) = static_cast<float>(d);
+      ++kept[static_cast<std::size_t>(row) * s.cols + static_cast<std::size_t>(x / s.p.tile)];
+    }
 }
 
 // The tiles within one of a marked tile.
@@ -323,7 +319,14 @@ int recover_thin_structures(const Gray8& left, const Gray8& right, int min_disp,
   std::vector<std::uint8_t> changed(static_cast<std::size_t>(s.cols) * s.rows, 1);
   int total = 0;
   for (int pass = 0; pass < p.passes; ++pass) {
-    each_tile(ex, s, changed, [&](std::size_t k) { scan_tile(s, disp, k); });
+    if (pass == 0)
+      parallel_ranges(ex, s.rows, ex.concurrency(), [&](int r0, int r1) {
+        for (int r = r0; r < r1; ++r) scan_tiles(s, disp, r, 0, s.cols);
+      });
+    else
+      each_tile(ex, s, changed, [&](std::size_t k) {
+        scan_tiles(s, disp, static_cast<int>(k / s.cols), static_cast<int>(k % s.cols), static_cast<int>(k % s.cols) + 1);
+      });
     const std::vector<std::uint8_t> near = grown(s, changed);
     std::vector<std::uint8_t> wanted(near.size(), 0);
     for (std::size_t k = 0; k < near.size(); ++k) wanted[k] = near[k] & s.hot[k];
@@ -337,9 +340,13 @@ int recover_thin_structures(const Gray8& left, const Gray8& right, int min_disp,
         }
     });
     std::fill(s.found.begin(), s.found.end(), std::int16_t{-1});
-    each_tile(ex, s, wanted, [&](std::size_t k) { search_tile(s, disp, k); });
+    parallel_ranges(ex, s.rows, ex.concurrency(), [&](int r0, int r1) {
+      for (int r = r0; r < r1; ++r) search_row(s, disp, wanted, r);
+    });
     std::vector<int> kept(changed.size(), 0);
-    each_tile(ex, s, wanted, [&](std::size_t k) { kept[k] = keep_tile(s, k, disp); });
+    parallel_ranges(ex, s.rows, ex.concurrency(), [&](int r0, int r1) {
+      for (int r = r0; r < r1; ++r) keep_row(s, r, disp, kept);
+    });
     int now = 0;
     for (std::size_t k = 0; k < kept.size(); ++k) {
       changed[k] = kept[k] > 0 ? 1 : 0;
