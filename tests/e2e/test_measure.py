@@ -5,7 +5,7 @@ The twelve scenes of stereoweigh.sim.catalog (0.8-2.5 m, baselines
 weighing paper's lab geometry, a small heap in a large hopper), rendered
 once into build/scenes and measured by the real binary.
 
-Bounds: the volume issue's targets (median |volume error| <= 0.3 %, max
+Bounds: the volume targets (median |volume error| <= 0.3 %, max
 <= 1.0 %, prism agreement <= 0.5 %, max height <= 1 %).
 """
 
@@ -68,7 +68,7 @@ def test_camera_height_and_max_height(results):
         assert abs(m["camera_height_m"] / t["spec"]["rig"]["height_m"] - 1) < 0.01, n
     errs = {n: rel(m["max_height_m"], t["max_height_m"]) for n, (m, t) in results.items()}
     print("\nmax height %: " + ", ".join(f"{n} {e:+.2f}" for n, e in errs.items()))
-    assert max(abs(e) for e in errs.values()) <= 1.0, errs  # the issue's target
+    assert max(abs(e) for e in errs.values()) <= 1.0, errs  # the max-height target: 1 %
 
 
 def test_mass_is_volume_times_density(daemon, scene_dirs):

@@ -9,7 +9,7 @@ the CI budget (as many rays as 720x576 with 2 x 2); `tools/bench volume`
 runs the acceptance set of 40 on every sensor size with 2 x 2 rays per
 pixel.
 
-Bounds, the volume issue's: on results published as valid, |volume error|
+Bounds, the volume targets: on results published as valid, |volume error|
 <= 1 % each, camera height within 0.5 %;
 |error| <= U (k = 2) on all but one in twenty and never on fewer than all
 but one (with a true coverage of 95 %, two of six over would fail 3 % of

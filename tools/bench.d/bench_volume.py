@@ -1,4 +1,4 @@
-"""tools/bench volume: the volume issue's acceptance run on random scenes.
+"""tools/bench volume: the volume's acceptance run on random scenes.
 
 Draws N seeds at run time (printed; --seeds replays a list), renders each
 installation (stereoweigh.sim.random_scene: every sensor size, rigs of

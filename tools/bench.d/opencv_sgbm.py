@@ -26,7 +26,8 @@ def main():
     l = cv2.imread(left, cv2.IMREAD_GRAYSCALE)
     r = cv2.imread(right, cv2.IMREAD_GRAYSCALE)
     b, cn = 5, 1
-    # The settings: P1 = 8 cn b^2, P2 = 32 cn b^2, b = 5, uniqueness 10, speckle 100/2.
+    # The peer's settings (OpenCV's suggested P1 and P2 for a block of b):
+    # P1 = 8 cn b^2, P2 = 32 cn b^2, b = 5, uniqueness 10, speckle 100/2.
     m = cv2.StereoSGBM_create(minDisparity=0, numDisparities=int(ndisp), blockSize=b, P1=8 * cn * b * b,
                               P2=32 * cn * b * b, uniquenessRatio=10, speckleWindowSize=100, speckleRange=2,
                               mode=MODES[mode])

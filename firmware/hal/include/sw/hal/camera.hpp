@@ -1,7 +1,7 @@
 #pragma once
 // The camera pair. Backends: "replay:DIR" (a scene folder's load/ pair, with
 // injectable faults) and, where libcamera is found, "libcamera:ID0,ID1"
-// (not built yet: see the appliance issue's note).
+// (not built yet).
 #include <cstdint>
 #include <memory>
 #include <string>
