@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -83,6 +84,66 @@ TEST(PlaneFit, LeastSquaresInABandIgnoresWhatIsOutsideIt) {
   far.c = -5.0;
   EXPECT_FALSE(least_squares_in_band(pts, 0.02, far));
   EXPECT_EQ(far.c, -5.0);
+}
+
+// A hopper close under the box, every second pixel of a 1456x1088 camera
+// (f 1450 px, baseline 0.107 m): its bottom `bottom` m away (normal tilted by
+// tilt_deg about x), half `half` m wide, walls at wall_deg up to a rim
+// platform `depth` above the bottom. The disparity's error is sigma_px,
+// correlated over kGrain px as a matcher's aggregation makes it (bilinear
+// between independent values kGrain apart).
+std::vector<Eigen::Vector3d> hopper_points(double bottom, double half, double depth, double wall_deg, double tilt_deg,
+                                           double sigma_px, std::uint32_t seed, std::vector<Eigen::Vector2i>& pix) {
+  constexpr int kW = 1456, kH = 1088;
+  constexpr double kF = 1450, kB = 0.107;
+  constexpr int kBisections = 30;  // 10 m / 2^30: far below the noise
+  constexpr int kGrain = 8;
+  const double a = tilt_deg * M_PI / 180, tan_w = std::tan(wall_deg * M_PI / 180);
+  const Eigen::Vector3d n(0, std::sin(a), -std::cos(a)), e2(0, std::cos(a), std::sin(a));
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, sigma_px);
+  const int gw = kW / kGrain + 2, gh = kH / kGrain + 2;
+  std::vector<double> g(static_cast<std::size_t>(gw) * gh);
+  for (auto& e : g) e = noise(rng);
+  auto err = [&](int x, int y) {
+    const int i = x / kGrain, j = y / kGrain;
+    const double fx = (x % kGrain) / double(kGrain), fy = (y % kGrain) / double(kGrain);
+    auto at = [&](int u, int v) { return g[static_cast<std::size_t>(v) * gw + u]; };
+    return (1 - fy) * ((1 - fx) * at(i, j) + fx * at(i + 1, j)) + fy * ((1 - fx) * at(i, j + 1) + fx * at(i + 1, j + 1));
+  };
+  std::vector<Eigen::Vector3d> pts;
+  for (int y = 0; y < kH; y += 2)
+    for (int x = 0; x < kW; x += 2) {
+      const Eigen::Vector3d ray((x - kW / 2.0) / kF, (y - kH / 2.0) / kF, 1);
+      double lo = 0.1, hi = 10.0;  // the ray's depth: above the surface at lo, under it at hi
+      for (int it = 0; it < kBisections; ++it) {
+        const double t = 0.5 * (lo + hi), u = t * ray.x(), v = t * e2.dot(ray);
+        const double above = std::clamp(tan_w * (std::max(std::fabs(u), std::fabs(v)) - half), 0.0, depth);
+        (t * n.dot(ray) + bottom > above ? lo : hi) = t;
+      }
+      const double d = kF * kB / lo + err(x, y);
+      pts.push_back((kF * kB / d) * ray);
+      pix.emplace_back(x, y);
+    }
+  return pts;
+}
+
+// The best plane of a near hopper's tare is its rim platform (a fifth of the
+// view; the bottom a seventh). Candidates from three points 24 px apart
+// scatter by degrees at 0.85 m: the best of them held 6 % of the view and
+// lay 16 degrees off the rim.
+TEST(PlaneFit, TheRimOfANearHopperIsFoundWhole) {
+  std::vector<Eigen::Vector2i> pix;
+  const double bottom = 0.94, depth = 0.134, tilt = 6.0;
+  const auto pts = hopper_points(bottom, 0.15, depth, 43.0, tilt, 0.5, 7, pix);
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {  // the candidates' draw
+    PlaneFitParams p;
+    p.seed = seed;
+    Plane3 plane;
+    ASSERT_TRUE(fit_plane(pts, pix, p, plane));
+    EXPECT_NEAR(plane.distance_to_camera(), bottom - depth, 0.002) << "seed " << seed;
+    EXPECT_NEAR(std::acos(-plane.n.z()) * 180 / M_PI, tilt, 0.3) << "seed " << seed;
+  }
 }
 
 }  // namespace

@@ -188,6 +188,7 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams&
   std::vector<Eigen::Vector3d> sub;
   for (std::size_t i = 0; i < pts.size(); i += kRefitStride) sub.push_back(pts[i]);
   const double need = kLowerPlaneShare * static_cast<double>(pts.size()), band = pp.inlier_m;
+  const Eigen::Vector3d best_n = plane.n;  // every lower plane within kLowerPlaneDeg of the best one, not of the last
   for (int level = 0; level < 3; ++level) {
     // points under the plane, but not further under it than the camera is above it
     std::vector<double> h;
@@ -210,7 +211,7 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams&
     lower.c = plane.c + median_near(std::move(h), lo + (i - 0.5) * band, band);
     for (int k = 0; k < kRefits; ++k)
       if (!refit_in_band(sub, band, lower)) return;
-    if (lower.n.dot(plane.n) < kLowerPlaneCos) return;
+    if (lower.n.dot(best_n) < kLowerPlaneCos) return;
     plane = lower;
   }
 }

@@ -23,7 +23,7 @@ struct PlaneFitParams {
   // not considered.
   double max_tilt_deg = 25.0;
   Eigen::Vector3d axis{0, 0, -1};   // ... from this direction (unit; default the optical axis, towards the camera)
-  int neighbourhood_px = 24;        // local triples are drawn from this radius
+  int neighbourhood_px = 24;        // candidates are fitted to cells of this size
   double min_inlier_fraction = 0.02;
 };
 
@@ -33,10 +33,12 @@ struct PlaneFitParams {
 // when fewer than 3 points are within the band.
 bool least_squares_in_band(const std::vector<Eigen::Vector3d>& pts, double band, Plane3& plane);
 
-// Candidate planes come from triples of points that are close in the image
-// (`pixel`, same order as `pts`): a small floor among hopper walls is found
-// by local triples long before three random points of the whole view all
-// land on it. Returns false when there are fewer than 3 points or no
+// Candidate planes are the least-squares planes of the points in one cell
+// of neighbourhood_px in the image (`pixel`, same order as `pts`): a small
+// floor among hopper walls is found by local candidates long before three
+// random points of the whole view all land on it. Every new best candidate
+// is pulled onto its whole plane (least squares in a narrowing band) before
+// it is scored. Returns false when there are fewer than 3 points or no
 // candidate gets min_inlier_fraction of the points.
 bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector2i>& pixel,
                const PlaneFitParams& p, Plane3& out, std::vector<std::uint8_t>* inlier = nullptr);
