@@ -36,7 +36,7 @@ gtest_discover_tests(sw_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS uni
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
   set(sw_expect_arch "arch: aarch64\nsimd: NEON\n")
 else()
-  set(sw_expect_arch "arch: x86_64\nsimd: (AVX3_DL|AVX3|AVX2|SSE4|SSSE3)\n")
+  set(sw_expect_arch "arch: x86_64\nsimd: (AVX3_DL|AVX2|SCALAR)\n")
 endif()
 add_test(NAME version_reports_arch_and_simd COMMAND stereoweighd --version)
 set_tests_properties(version_reports_arch_and_simd PROPERTIES

@@ -35,8 +35,14 @@ target_include_directories(sw_core
 target_link_libraries(sw_core
   PUBLIC opencv_core opencv_imgproc Eigen3::Eigen
   PRIVATE PkgConfig::HWY PNG::PNG sw_warnings)
-# Every attainable target, EMU128 included, so the tests can hold each
-# compiled kernel against its scalar twin on every path a CPU might take.
-# AVX3_DL (Ice Lake and later: native 16/32-bit popcount for the census
-# cost) is opt-in in Highway 1.0.3.
-target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL)
+# Every attainable target but the superseded, the scalar baseline included, so the tests
+# can hold each compiled kernel against its scalar twin on every path a CPU
+# might take. AVX3_DL (Ice Lake and later: native 16/32-bit popcount for the
+# census cost) is opt-in in Highway 1.0.3. Not compiled, each target costing
+# about a sixth of the build's time in the three sweep files (slot_sweep.cpp
+# alone took four minutes for six x86 targets): SSSE3, SSE4 and AVX3 on x86
+# (the box is aarch64; an x86 host without AVX3_DL runs AVX2, one without
+# AVX2 the scalar baseline), and on aarch64 the fixed-length SVE_256 and SVE2_128 (server
+# cores; SVE and SVE2 run on them, and the box's Cortex-A76 runs NEON).
+target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL
+  "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE_256|HWY_SVE2_128)")

@@ -14,17 +14,15 @@ namespace {
 // (cpuid on x86, the kernel's HWCAP on aarch64), not from Highway.
 std::string expected_target() {
 #if defined(__x86_64__)
+  // compiled on x86: AVX3_DL, AVX2 and the scalar baseline (firmware/core/CMakeLists.txt)
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq")) {
-    if (__builtin_cpu_supports("avx512vnni") && __builtin_cpu_supports("avx512vbmi2") &&
-        __builtin_cpu_supports("avx512bitalg") && __builtin_cpu_supports("avx512vpopcntdq"))
-      return "AVX3_DL|AVX3";  // AVX3_DL is compiled in only on request
-    return "AVX3";
-  }
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vnni") && __builtin_cpu_supports("avx512vbmi2") &&
+      __builtin_cpu_supports("avx512bitalg") && __builtin_cpu_supports("avx512vpopcntdq"))
+    return "AVX3_DL|AVX2";  // Highway also asks for VAES and VPCLMULQDQ, which cpu_supports cannot tell
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma")) return "AVX2";
-  if (__builtin_cpu_supports("sse4.2")) return "SSE4";
-  return "SSSE3";
+  return "SCALAR";
 #elif defined(__aarch64__)
   const unsigned long hw2 = getauxval(AT_HWCAP2);
   const unsigned long hw = getauxval(AT_HWCAP);

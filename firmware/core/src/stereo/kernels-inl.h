@@ -141,6 +141,7 @@ HWY_INLINE void PixelPathsOf(D d, const std::uint16_t* cost, const std::uint16_t
   // Running minima live in memory, not in an array of vectors: SVE vector
   // types are sizeless and cannot be array elements.
   alignas(64) std::uint16_t run_min[kPaths][kChunk];
+  if (w <= 0) return;  // never (a window has lanes); says that the loop below sets run_min before it reads it
   for (std::size_t k = 0; k < static_cast<std::size_t>(w); k += N) {
     const auto c = hn::LoadU(d, cost + k);
     auto acc = hn::Zero(d);
