@@ -91,13 +91,35 @@ def test_calibration_recovers_the_truth_of_synthetic_rigs(rendered, name):
 
 
 def test_charuco_boards_are_detected_and_calibrate(rendered):
-    """ChArUco (OpenCV's aruco module). Its interpolated corners are less precise than a chessboard's
-    (RMS 0.24 px here against 0.06 px): held to looser bounds, 0.5 % and 2 px."""
+    """ChArUco (OpenCV's aruco module), held to the chessboard's bounds."""
     rig, board, views = rendered("charuco")
     res = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
     f, pp, b, ang = errors(res, rig)
     print(f"charuco: f {100 * f:.3f} %, pp {pp:.2f} px, baseline {100 * b:.3f} %, rotation {ang:.4f} deg")
-    assert f < 0.005 and pp < 2.0 and b < 0.005 and ang < 0.1
+    assert f < F_REL and pp < PP_PX and b < B_REL and ang < ROT_DEG
+
+
+@pytest.mark.parametrize("name, bound_px", [("lab", 0.08), ("charuco", 0.12)])
+def test_detected_corners_are_where_the_rendered_board_put_them(rendered, name, bound_px):
+    """Every detected corner against its true image position (the rendered pose through the true
+    lens). A corner window reaching into a ChArUco board's markers pulled its corners to 0.29 px
+    RMS (a chessboard's: 0.045 px)."""
+    from stereoweigh.sim.board_render import rig_poses
+    rig, board, views = rendered(name)
+    obj = board.object_points().astype(np.float64)
+    err = []
+    for (left, right), ((rl, tl), (rr, tr)) in zip(views, rig_poses(rig, board, len(views), seed=3)):
+        for img, cam, rv, tv in ((left, rig.left, rl, tl), (right, rig.right, rr, tr)):
+            det = board.detect(img)
+            assert det is not None
+            p, _ = cv2.projectPoints(obj[det.ids], np.asarray(rv, float), np.asarray(tv, float), cam.K, cam.D)
+            e = np.linalg.norm(det.corners - p.reshape(-1, 2), axis=1)
+            if board.kind == "chessboard":  # found from either end: the order is the calibration's to check
+                e = min(e, np.linalg.norm(det.corners[::-1] - p.reshape(-1, 2), axis=1), key=lambda a: (a ** 2).sum())
+            err.append(e)
+    rms = float(np.sqrt((np.concatenate(err) ** 2).mean()))
+    print(f"{name}: detected corners {rms:.3f} px RMS from the truth")
+    assert rms < bound_px
 
 
 def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rendered):

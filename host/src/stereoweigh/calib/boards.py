@@ -97,8 +97,18 @@ class Board:
         c = cc.reshape(-1, 2).astype(np.float32)
         d = np.sqrt(((c[:, None] - c[None]) ** 2).sum(-1)) + np.eye(len(c)) * 1e9
         spacing = float(np.median(d.min(1)))
-        c = refine(gray, c, spacing)
+        c = refine(gray, c, spacing, self.window_fraction())
         return Detection(ids, c, spacing)
+
+    def window_fraction(self) -> float:
+        """The corner window's half-size as a fraction of the corner spacing (see refine): a sixth
+        of a square, and on a ChArUco board no more than 3/4 of the white margin between a corner
+        and the markers beside it. A window reaching into the markers pulls the corners: on an
+        11x8 board with 22 mm markers in 30 mm squares (a margin of 0.13 squares) a sixth gave
+        0.29 px RMS against the true corners, a tenth 0.083 px (a chessboard's: 0.045 px)."""
+        if self.kind == "chessboard":
+            return WINDOW_FRACTION
+        return min(WINDOW_FRACTION, 0.75 * (self.square_m - self.marker_m) / (2 * self.square_m))
 
 
 def _spacing(c: np.ndarray, cols: int, rows: int) -> float:
@@ -108,7 +118,10 @@ def _spacing(c: np.ndarray, cols: int, rows: int) -> float:
     return float(np.median(np.concatenate([dx.ravel(), dy.ravel()])))
 
 
-def refine(gray: np.ndarray, corners: np.ndarray, spacing_px: float) -> np.ndarray:
+WINDOW_FRACTION = 1 / 6
+
+
+def refine(gray: np.ndarray, corners: np.ndarray, spacing_px: float, fraction: float = WINDOW_FRACTION) -> np.ndarray:
     """Sub-pixel corners with a search window scaled to the corner spacing.
 
     A fixed 11x11 window (OpenCV's samples) reaches into the neighbouring
@@ -116,7 +129,7 @@ def refine(gray: np.ndarray, corners: np.ndarray, spacing_px: float) -> np.ndarr
     classic 9x6 pairs (640x480, ~25 px squares) it gives 0.44 px stereo RMS;
     a half-size of a sixth of the spacing (a window a third of a square
     wide) gives 0.21 px (measured: spacing/4 0.34, /5 0.22, /6 0.21, /8 0.22)."""
-    half = int(np.clip(round(spacing_px / 6), 2, 11))
+    half = int(np.clip(round(spacing_px * fraction), 2, 11))
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-4)
     return cv2.cornerSubPix(gray, corners.reshape(-1, 1, 2).astype(np.float32), (half, half), (-1, -1),
                             crit).reshape(-1, 2)
