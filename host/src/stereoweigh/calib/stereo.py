@@ -144,11 +144,23 @@ def _view_errors(O, L, R, K1, D1, K2, D2, Rm, T, rvecs, tvecs):
 HOLDOUT_FOLDS = 4
 
 
+def _to_nominal_scale(new_obj, nominal) -> np.ndarray:
+    """The released board scaled about its first corner so that its corners' RMS distance from
+    their centroid is the drawing's. calibrateCameraRO takes the scale from the distance of two
+    fixed corners, which a print error of a millimetre over 0.3 m puts 0.3 % off, and the
+    baseline with it; the scale of all corners averages the print errors out (seed 22 of the
+    random rigs: baseline 0.107 % off with two corners, 0.023 % with all)."""
+    new_obj = new_obj.reshape(-1, 3).astype(np.float64)
+    nominal = np.asarray(nominal, np.float64).reshape(-1, 3)
+    spread = lambda q: np.sqrt(((q - q.mean(0)) ** 2).sum(1).mean())  # noqa: E731
+    return (new_obj * (spread(nominal) / spread(new_obj))).astype(np.float32)
+
+
 def _mono(O, P, size, release, cols):
     """(K, D, board points) of one camera; the board's own shape estimated too when `release`."""
     if release:
         _, K, D, _, _, new_obj = cv2.calibrateCameraRO(O, P, size, cols - 1, None, None)[:6]
-        return K, D, new_obj.reshape(-1, 3).astype(np.float32)
+        return K, D, _to_nominal_scale(new_obj, O[0])
     _, K, D, _, _ = cv2.calibrateCamera(O, P, size, None, None)
     return K, D, None
 
@@ -180,12 +192,13 @@ def _solve(board, views, size, release: bool):
         # Release the object (Strobl & Hirzinger, "More accurate pinhole camera
         # calibration with imperfect planar target", ICCV Workshops 2011): the
         # board's own corner positions are estimated too, keeping the first and
-        # the last corner of the first row fixed (the scale). A board printed
-        # 1 mm off moved the principal point by 10 px without it.
+        # the last corner of the first row fixed, then scaled to the drawing by
+        # all its corners (_to_nominal_scale). A board printed 1 mm off moved
+        # the principal point by 10 px without it.
         fixed = board.cols - 1
         e1, K1, D1, _, _, new_obj = cv2.calibrateCameraRO(O, L, size, fixed, None, None)[:6]
         _, K2, D2, _, _ = cv2.calibrateCamera(O, R, size, None, None)  # a start for the non-planar points
-        O = [new_obj.reshape(-1, 3).astype(np.float32)] * len(O)
+        O = [_to_nominal_scale(new_obj, O[0])] * len(O)
         e2, K2, D2, _, _ = cv2.calibrateCamera(O, R, size, K2, D2, flags=cv2.CALIB_USE_INTRINSIC_GUESS)
     else:
         e1, K1, D1, _, _ = cv2.calibrateCamera(O, L, size, None, None)

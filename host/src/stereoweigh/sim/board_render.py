@@ -131,8 +131,15 @@ def render_view(cam: Camera, rvec, tvec, board: Board, deform: BoardDeformation 
     return np.clip(np.round(out), 0, 255).astype(np.uint8)
 
 
+# Board tilts of the commissioning poses. 20-50 degrees was tried: on three random
+# rigs a principal point came out better (0.51 -> 0.30 px), another worse
+# (1.09 -> 1.80 px), the undistortion maps no better.
+TILT_DEG = (10.0, 35.0)
+
+
 def board_poses(board: Board, cam: Camera, n: int, seed: int = 1, distance_m: float | None = None):
-    """n poses spread over the left camera's field of view and over tilts up to ~35 degrees."""
+    """n poses spread over the left camera's field of view, tilted TILT_DEG degrees about random
+    axes (alternately one way and the other), as the commissioning instructions ask."""
     rng = np.random.default_rng(seed)
     bw, bh = board.cols * board.square_m, board.rows * board.square_m
     fx = cam.K[0, 0]
@@ -143,7 +150,7 @@ def board_poses(board: Board, cam: Camera, n: int, seed: int = 1, distance_m: fl
     for i in range(n):
         gx, gy = rng.uniform(0.25, 0.75), rng.uniform(0.25, 0.75)
         z = z0 * rng.uniform(0.85, 1.25)
-        tilt = np.radians(rng.uniform(10, 35)) * (1 if i % 2 else -1)
+        tilt = np.radians(rng.uniform(*TILT_DEG)) * (1 if i % 2 else -1)
         axis = rng.normal(size=3)
         axis[2] = 0.3 * axis[2]
         axis /= np.linalg.norm(axis)
