@@ -13,7 +13,7 @@ from stereoweigh.calib.boards import Board
 from stereoweigh.calib.stereo import View, calibrate
 from stereoweigh.cli import main
 from stereoweigh.sim.board_render import render_rig_views
-from stereoweigh.sim.rigs import RIGS
+from stereoweigh.sim.rigs import RIGS, calibration_errors
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CHESS = ROOT / "tests" / "data" / "calib" / "chessboard_9x6"
@@ -70,13 +70,9 @@ def rendered():
 
 
 def errors(res, rig):
-    ang = float(np.degrees(np.linalg.norm(cv2.Rodrigues(res.R.T @ rig.R)[0])))
-    f = max(abs(res.K1[0, 0] / rig.left.K[0, 0] - 1), abs(res.K1[1, 1] / rig.left.K[1, 1] - 1),
-            abs(res.K2[0, 0] / rig.right.K[0, 0] - 1), abs(res.K2[1, 1] / rig.right.K[1, 1] - 1))
-    pp = max(abs(res.K1[0, 2] - rig.left.K[0, 2]), abs(res.K1[1, 2] - rig.left.K[1, 2]),
-             abs(res.K2[0, 2] - rig.right.K[0, 2]), abs(res.K2[1, 2] - rig.right.K[1, 2]))
-    b = abs(np.linalg.norm(res.T) / np.linalg.norm(rig.T) - 1)
-    return f, pp, b, ang
+    """(focal length, principal point, baseline, rotation) errors: relative, px, relative, degrees."""
+    e = calibration_errors(res.K1, res.D1, res.K2, res.D2, res.R, res.T, rig)
+    return e["f_pct"] / 100, e["pp_px"], e["b_pct"] / 100, e["rot_deg"]
 
 
 @pytest.mark.parametrize("name", ["lab", "wide-k1-0.3", "board-error-1mm"])

@@ -35,12 +35,10 @@ from common import OUT
 from stereoweigh.calib.boards import Board
 from stereoweigh.calib.stereo import View, calibrate, rectified_focal
 from stereoweigh.sim.board_render import render_rig_views
-from stereoweigh.sim.rigs import random_rig
+from stereoweigh.sim.rigs import calibration_errors as errors, random_rig
 
 DIR = OUT / "calib"
 TARGETS = {"f_pct": 0.2, "pp_px": 1.0, "b_pct": 0.2, "rot_deg": 0.05, "und_rms_px": 0.5}
-UND_GRID_PX = 16
-CRIT = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 60, 1e-12)
 
 
 def views_of(kind, seed, n, rays):
@@ -53,27 +51,6 @@ def views_of(kind, seed, n, rays):
     DIR.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, L=np.stack([a for a, _ in views]), R=np.stack([b for _, b in views]))
     return rig, spec, deform, views
-
-
-def undistortion_error(K, D, cam):
-    W, H = cam.size
-    ys, xs = np.mgrid[0:H:UND_GRID_PX, 0:W:UND_GRID_PX].astype(np.float64)
-    pts = np.stack([xs, ys], -1).reshape(-1, 1, 2)
-    a = cv2.undistortPointsIter(pts, K, np.ravel(D), None, None, CRIT).reshape(-1, 2)
-    b = cv2.undistortPointsIter(pts, cam.K, cam.D, None, None, CRIT).reshape(-1, 2)
-    e = np.linalg.norm(a - b, axis=1) * cam.K[0, 0]
-    return float(np.sqrt((e ** 2).mean())), float(e.max())
-
-
-def errors(K1, D1, K2, D2, R, T, rig):
-    f = max(abs(K[i, i] / c.K[i, i] - 1) for K, c in ((K1, rig.left), (K2, rig.right)) for i in (0, 1))
-    pp = [K1[0, 2] - rig.left.K[0, 2], K1[1, 2] - rig.left.K[1, 2], K2[0, 2] - rig.right.K[0, 2],
-          K2[1, 2] - rig.right.K[1, 2]]
-    u1, u2 = undistortion_error(K1, D1, rig.left), undistortion_error(K2, D2, rig.right)
-    return {"f_pct": 100 * f, "pp_px": max(map(abs, pp)), "pp": pp,
-            "b_pct": 100 * abs(np.linalg.norm(T) / np.linalg.norm(rig.T) - 1),
-            "rot_deg": float(np.degrees(np.linalg.norm(cv2.Rodrigues(np.asarray(R) @ rig.R.T)[0]))),
-            "und_rms_px": max(u1[0], u2[0]), "und_max_px": max(u1[1], u2[1])}
 
 
 def plain_opencv(board, views, size):

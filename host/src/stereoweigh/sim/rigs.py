@@ -87,3 +87,33 @@ def write_truth(rig: Rig, path) -> None:
                  ("D2", rig.right.D.reshape(1, 5)), ("R", rig.R), ("T", np.asarray(rig.T).reshape(3, 1))):
         fs.write(k, np.asarray(m, np.float64))
     fs.release()
+
+
+# How far a calibration is from a rig's truth (tools/bench calib and the calibration tests).
+UND_CRIT = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 60, 1e-12)
+
+
+def undistortion_error(K, D, cam: Camera, step_px: int = 16) -> tuple[float, float]:
+    """(RMS, max) over a grid of step_px of the distance between each pixel undistorted by (K, D)
+    and by the truth, in pixels of the true focal length."""
+    W, H = cam.size
+    ys, xs = np.mgrid[0:H:step_px, 0:W:step_px].astype(np.float64)
+    pts = np.stack([xs, ys], -1).reshape(-1, 1, 2)
+    a = cv2.undistortPointsIter(pts, K, np.ravel(D), None, None, UND_CRIT).reshape(-1, 2)
+    b = cv2.undistortPointsIter(pts, cam.K, cam.D, None, None, UND_CRIT).reshape(-1, 2)
+    e = np.linalg.norm(a - b, axis=1) * cam.K[0, 0]
+    return float(np.sqrt((e ** 2).mean())), float(e.max())
+
+
+def calibration_errors(K1, D1, K2, D2, R, T, rig: Rig, step_px: int = 16) -> dict:
+    """The largest focal length error of the two cameras (%), the principal points' errors (px,
+    left cx cy, right cx cy) and the largest, the baseline (%) and rotation (deg) errors, and the
+    worse camera's undistortion map error (RMS and max, px)."""
+    f = max(abs(K[i, i] / c.K[i, i] - 1) for K, c in ((K1, rig.left), (K2, rig.right)) for i in (0, 1))
+    pp = [K1[0, 2] - rig.left.K[0, 2], K1[1, 2] - rig.left.K[1, 2], K2[0, 2] - rig.right.K[0, 2],
+          K2[1, 2] - rig.right.K[1, 2]]
+    u1, u2 = undistortion_error(K1, D1, rig.left, step_px), undistortion_error(K2, D2, rig.right, step_px)
+    return {"f_pct": 100 * f, "pp_px": max(map(abs, pp)), "pp": pp,
+            "b_pct": 100 * abs(np.linalg.norm(T) / np.linalg.norm(rig.T) - 1),
+            "rot_deg": float(np.degrees(np.linalg.norm(cv2.Rodrigues(np.asarray(R) @ rig.R.T)[0]))),
+            "und_rms_px": max(u1[0], u2[0]), "und_max_px": max(u1[1], u2[1])}
