@@ -165,9 +165,7 @@ TEST(Region, GrowsDownToTheNoiseFloorWithoutAThresholdTiedToThePeak) {
   NoiseFloor nf;
   nf.found = true;
   nf.sigma_px = 0.01;
-  RegionParams rp;
-  rp.margin_px = 0;
-  const Region reg = find_region(e, nf, rp);
+  const Region reg = find_region(e, nf, {});
   // the cone is above 0.05 px out to r = R (1 - 0.05 / 4) = 59.25
   EXPECT_NEAR(static_cast<double>(reg.core_px), M_PI * 59.25 * 59.25, 0.01 * M_PI * 60 * 60);
   EXPECT_DOUBLE_EQ(reg.low_px, 0.05);
@@ -187,40 +185,70 @@ TEST(Region, BlobsWithoutASeedOrTooSmallAreDropped) {
   EXPECT_EQ(find_region(e, nf, {}).core_px, 0);
 }
 
-TEST(Skirt, RingsFollowALowSkirtDownToTheNoiseFloor) {
-  // a disc of radius 60 px (the core) with a skirt 0.2 px e^(-k / 10) at k
-  // pixels past it, in noise of 0.05 px: rings of ~400 pixels resolve
-  // 2 x 0.05 sqrt(49 / 400) = 0.035 px, reached at k = 10 ln(0.2 / 0.035) = 17
-  const int W = 240, H = 240;
-  std::mt19937 rng(5);
-  std::normal_distribution<double> n(0.0, 0.05);
+namespace {
+
+// A disc of radius 60 px (the core) with a skirt 0.2 px e^(-k / 10) at k
+// pixels past it, in noise of 0.05 px; rings past the core in (dip_from,
+// dip_to] hold noise only (the low rings a core's threshold leaves).
+struct SkirtScene {
   Excess e;
-  e.raw.reset(W, H);
-  e.smooth.reset(W, H);
   Region reg;
-  reg.core.reset(W, H);
-  reg.region.reset(W, H);
+  Gray8 meas;
+  NoiseFloor nf;
+};
+
+SkirtScene skirt_scene(double skirt_px, double dip_from, double dip_to, unsigned seed) {
+  const int W = 240, H = 240;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.05);
+  SkirtScene s;
+  s.e.raw.reset(W, H);
+  s.e.smooth.reset(W, H);
+  s.reg.core.reset(W, H);
+  s.reg.region.reset(W, H);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      const double r = std::hypot(x - 120.0, y - 120.0);
-      reg.core.at(x, y) = r <= 60;
-      e.raw.at(x, y) = static_cast<float>((r <= 60 ? 3.0 : 0.2 * std::exp(-(r - 60) / 10)) + n(rng));
+      const double r = std::hypot(x - 120.0, y - 120.0), k = r - 60;
+      s.reg.core.at(x, y) = r <= 60;
+      const bool dip = k > dip_from && k <= dip_to;
+      s.e.raw.at(x, y) = static_cast<float>((r <= 60 ? 3.0 : dip ? 0.0 : skirt_px * std::exp(-k / 10)) + n(rng));
     }
-  Gray8 meas(W, H);
-  meas.fill(1);
-  NoiseFloor nf;
-  nf.found = true;
-  nf.sigma_raw_px = 0.05;
-  const Skirt sk = grow_skirt(e, nf, meas, 3, {}, reg);
-  EXPECT_GE(sk.rings, 13);
-  EXPECT_LE(sk.rings, 22);
-  EXPECT_NEAR(sk.decay_rings, 10.0, 3.0);
-  EXPECT_GT(reg.region_px, reg.core_px);
-  // with no skirt only the margin is added
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (!reg.core.at(x, y)) e.raw.at(x, y) = static_cast<float>(n(rng));
-  EXPECT_LE(grow_skirt(e, nf, meas, 3, {}, reg).rings, 1);
+  s.meas.reset(W, H);
+  s.meas.fill(1);
+  s.nf.found = true;
+  s.nf.sigma_raw_px = 0.05;
+  return s;
+}
+
+}  // namespace
+
+TEST(Skirt, BlocksOfRingsFollowALowSkirtDownToTheNoiseFloor) {
+  // blocks of 7 rings of ~400 pixels resolve 2 x 0.05 sqrt(49 / 2800) =
+  // 0.013 px, reached at k = 10 ln(0.2 / 0.013) = 27; block to block the
+  // means fall by e^(-7 / 10) = 0.50
+  SkirtScene s = skirt_scene(0.2, 0, 0, 5);
+  const Skirt sk = grow_skirt(s.e, s.nf, s.meas, {}, s.reg);
+  EXPECT_GE(sk.rings, 17);
+  EXPECT_LE(sk.rings, 31);
+  EXPECT_GE(sk.blocks, 2);
+  EXPECT_NEAR(sk.decay_ratio, 0.50, 0.12);
+  EXPECT_GT(s.reg.region_px, s.reg.core_px);
+}
+
+TEST(Skirt, WithoutASkirtOnlyTheBoundaryRingsAreAdded) {
+  SkirtScene s = skirt_scene(0.0, 0, 0, 6);
+  const Skirt sk = grow_skirt(s.e, s.nf, s.meas, {}, s.reg);
+  EXPECT_EQ(sk.rings, SkirtParams{}.boundary_rings);
+  EXPECT_EQ(sk.blocks, 0);
+  EXPECT_GT(sk.detect_px, 0.0);
+}
+
+TEST(Skirt, LowRingsNextToTheCoreDoNotEndIt) {
+  // rings 4-6 hold nothing (as the rings next to a thresholded edge can):
+  // a ring-by-ring test stopped there; the block of rings 4-10 does not
+  SkirtScene s = skirt_scene(0.2, 3, 6, 7);
+  const Skirt sk = grow_skirt(s.e, s.nf, s.meas, {}, s.reg);
+  EXPECT_GE(sk.rings, 17);
 }
 
 TEST(Region, FalseMatchesAreDroppedAndAStepIsNot) {

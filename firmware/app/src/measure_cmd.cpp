@@ -200,7 +200,7 @@ int run(const Options& o) {
   j["noise_floor"] = {{"offset_px", m.noise.offset_px}, {"sigma_px", m.noise.sigma_px},
                       {"sigma_raw_px", m.noise.sigma_raw_px}, {"empty_fraction", m.noise.empty_fraction},
                       {"below_fraction", m.noise.below_fraction}};
-  j["skirt"] = {{"rings", m.skirt.rings}, {"last_mean_px", m.skirt.last_mean_px}, {"decay_rings", m.skirt.decay_rings},
+  j["skirt"] = {{"rings", m.skirt.rings}, {"last_mean_px", m.skirt.last_mean_px}, {"blocks", m.skirt.blocks}, {"decay_ratio", m.skirt.decay_ratio},
                 {"tail_m3", m.skirt_tail_m3}};
   {
     nlohmann::ordered_json u;

@@ -554,27 +554,33 @@ double unmeasured_edge_bound(const Rectification& rect, const Contact& c, const 
   return v;
 }
 
-// The skirt past the last significant ring. Where the rings' means decay
-// exponentially (a decay length measured over at least kMinDecayRings
-// rings), the tail is that exponential's remainder, m_K n_K L in pixel
-// units at the camera's distance (dV/dd = z^4 / (f^3 B)): a known one-sided
-// effect, so it is added to the volume (GUM: correct, then count the
-// correction's uncertainty, half of it). Where no decay is measured, what
-// rings under the detection limit could hide over 3 rings is a bound.
-constexpr int kMinDecayRings = 5;
+// The skirt past the last significant block. Where the significant
+// blocks' means decay geometrically (ratio r from block to block, at most
+// kMaxDecayRatio), the tail is that sequence's remainder, m n r / (1 - r)
+// (m the last block's mean, n its pixels) in pixel units at the camera's
+// distance (dV/dd = z^4 / (f^3 B)): a known one-sided effect, so it is
+// added to the volume (GUM: correct, then count the correction's
+// uncertainty, half of it). Where no decay is measured, what the blocks
+// under the detection limit that ended the skirt could hide is a bound.
+// kMaxDecayRatio: a slower decay puts most of the tail more than ten
+// blocks past the last one read, too far to extrapolate to (over 59 random
+// scenes 0.8 left four wide skirts 0.2-0.5 % lower than 0.9 did, and 0.95
+// changed nothing more).
+constexpr double kMaxDecayRatio = 0.9;
 struct SkirtTail {
   double correction_m3 = 0, standard_m3 = 0;
 };
 
-SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, double camera_height) {
+SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, const SkirtParams& sp, double camera_height) {
   const double z4 = camera_height * camera_height * camera_height * camera_height;
   const double dv = z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  const double n = static_cast<double>(sk.last_block_px);
   SkirtTail t;
-  if (sk.rings >= kMinDecayRings && sk.decay_rings > 0) {
-    t.correction_m3 = sk.last_mean_px * static_cast<double>(sk.last_ring_px) * sk.decay_rings * dv;
+  if (sk.blocks >= 2 && sk.decay_ratio > 0 && sk.decay_ratio <= kMaxDecayRatio) {
+    t.correction_m3 = sk.last_mean_px * n * sk.decay_ratio / (1.0 - sk.decay_ratio) * dv;
     t.standard_m3 = 0.5 * t.correction_m3;
   } else {
-    t.standard_m3 = sk.detect_px * static_cast<double>(sk.last_ring_px) * 3.0 * dv / std::sqrt(3.0);
+    t.standard_m3 = sk.detect_px * n * sp.patience * dv / std::sqrt(3.0);
   }
   return t;
 }
@@ -664,7 +670,8 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   t0 = stamp(r, "region", t0);
   SkirtParams sp = p.skirt;
   sp.corr_px = p.noise_corr_px;
-  r.skirt = grow_skirt(e, r.noise, r.measurable, p.region.margin_px, sp, reg);
+  sp.boundary_rings = p.smooth_px;
+  r.skirt = grow_skirt(e, r.noise, r.measurable, sp, reg);
   t0 = stamp(r, "skirt", t0);
   const Contact contact = region_contact(reg.core, r.measurable);
   r.region_px = reg.region_px;
@@ -716,7 +723,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   t0 = stamp(r, "integrate+prism", t0);
 
   const double unseen = unmeasured_edge_bound(rect, contact, r.height, z_ref, p);
-  const SkirtTail tail = skirt_tail(rect, r.skirt, h_cam);
+  const SkirtTail tail = skirt_tail(rect, r.skirt, sp, h_cam);
   r.uncertainty = volume_uncertainty(rect, s, tail.standard_m3, unseen, r.noise, p);
   r.volume_u_m3 = r.uncertainty.expanded_m3;
   r.skirt_tail_m3 = tail.correction_m3;

@@ -304,88 +304,117 @@ Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p)
   return r;
 }
 
-Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, int margin_px, const SkirtParams& p,
-                 Region& reg) {
-  const int W = reg.core.width(), H = reg.core.height();
-  Skirt sk;
-  // ring index of every pixel reached (0 = core), breadth first
-  std::vector<std::int32_t> ring(static_cast<std::size_t>(W) * H, -1);
-  std::vector<std::int32_t> front, next;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (reg.core.at(x, y)) {
-        ring[static_cast<std::size_t>(y) * W + x] = 0;
-        front.push_back(y * W + x);
-      }
-  std::vector<double> mean;
-  std::vector<long> count;
-  int below = 0, last_sig = 0;
-  for (int k = 1; k <= p.max_rings && !front.empty(); ++k) {
-    next.clear();
+namespace {
+
+// Rings of one pixel around a region, read outwards one at a time:
+// 8-connected breadth first over measurable pixels, each pixel's ring
+// index kept (0 the region, -1 not reached).
+class RingReader {
+ public:
+  RingReader(const Gray8& region, const Gray8& measurable) : measurable_(measurable), W_(region.width()), H_(region.height()) {
+    ring_.assign(static_cast<std::size_t>(W_) * H_, -1);
+    for (int y = 0; y < H_; ++y)
+      for (int x = 0; x < W_; ++x)
+        if (region.at(x, y)) {
+          ring_[static_cast<std::size_t>(y) * W_ + x] = 0;
+          front_.push_back(y * W_ + x);
+        }
+  }
+  bool done() const { return front_.empty(); }
+  int read() const { return k_; }
+  // The next ring's sum of `values` over its known pixels, and their count.
+  std::pair<double, long> next(const Plane<float>& values) {
+    ++k_;
+    next_.clear();
     double sum = 0;
-    long n = 0, known = 0;
-    for (const std::int32_t q : front) {
-      const int x = q % W, y = q / W;
+    long known = 0;
+    for (const std::int32_t q : front_) {
+      const int x = q % W_, y = q / W_;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
-          const std::size_t i = static_cast<std::size_t>(yy) * W + xx;
-          if (ring[i] >= 0 || !measurable.at(xx, yy)) continue;
-          ring[i] = k;
-          next.push_back(static_cast<std::int32_t>(i));
-          ++n;
-          const float a = e.raw.at(xx, yy);
+          if (xx < 0 || yy < 0 || xx >= W_ || yy >= H_) continue;
+          const std::size_t i = static_cast<std::size_t>(yy) * W_ + xx;
+          if (ring_[i] >= 0 || !measurable_.at(xx, yy)) continue;
+          ring_[i] = k_;
+          next_.push_back(static_cast<std::int32_t>(i));
+          const float a = values.at(xx, yy);
           if (std::isfinite(a)) {
             sum += a;
             ++known;
           }
         }
     }
-    std::swap(front, next);
-    const double m = known ? sum / static_cast<double>(known) - nf.offset_px : 0.0;
-    const double sig = std::max(p.min_mean_px / p.z, nf.sigma_raw_px * std::sqrt(static_cast<double>(p.corr_px * p.corr_px) /
-                                                                                static_cast<double>(std::max<long>(1, known))));
-    mean.push_back(m);
-    count.push_back(n);
-    if (known > 0 && m > p.z * sig) {
-      last_sig = k;
-      below = 0;
-    } else if (++below >= p.patience) {
-      sk.last_ring_px = n;
-      sk.detect_px = p.z * sig;
-      break;
-    }
-    sk.last_ring_px = n;
-    sk.detect_px = p.z * sig;
+    std::swap(front_, next_);
+    return {sum, known};
   }
-  sk.rings = last_sig;
-  if (last_sig >= 1) {
-    sk.last_mean_px = mean[static_cast<std::size_t>(last_sig - 1)];
-    // the e-folding length: where the ring means fall to 1/e of the first
-    // ring's, interpolated between rings (no libm: its last bit differs by
-    // platform); the last significant ring where they do not
-    constexpr double kInvE = 0.36787944117144233;
-    const double target = mean[0] * kInvE;
-    if (last_sig >= 3 && mean[0] > 0) {
-      sk.decay_rings = last_sig - 1;
-      for (int k = 1; k < last_sig; ++k) {
-        const double a = mean[static_cast<std::size_t>(k - 1)], b = mean[static_cast<std::size_t>(k)];
-        if (b <= target) {
-          sk.decay_rings = (k - 1) + (a > b ? (a - target) / (a - b) : 0.0);
-          break;
-        }
+  // Marks the pixels of rings 0..keep in `out`; returns their count.
+  long mark(int keep, Gray8& out) const {
+    long n = 0;
+    for (int y = 0; y < H_; ++y)
+      for (int x = 0; x < W_; ++x) {
+        const std::int32_t k = ring_[static_cast<std::size_t>(y) * W_ + x];
+        out.at(x, y) = k >= 0 && k <= keep;
+        n += out.at(x, y);
       }
+    return n;
+  }
+
+ private:
+  const Gray8& measurable_;
+  int W_, H_, k_ = 0;
+  std::vector<std::int32_t> ring_, front_, next_;
+};
+
+// Ratio of successive terms of a geometric sequence, estimated from all of
+// them: sum(m[1..]) / sum(m[..n-2]) (exact on one; no libm, whose last bit
+// differs by platform). 0 for fewer than two terms.
+double decay_ratio_of(const std::vector<double>& m) {
+  if (m.size() < 2) return 0.0;
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i + 1 < m.size(); ++i) {
+    den += m[i];
+    num += m[i + 1];
+  }
+  return den > 0 ? std::max(0.0, num / den) : 0.0;
+}
+
+}  // namespace
+
+Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, const SkirtParams& p, Region& reg) {
+  Skirt sk;
+  RingReader rings(reg.core, measurable);
+  long boundary_known = 0;
+  while (rings.read() < p.boundary_rings && !rings.done()) boundary_known += rings.next(e.raw).second;
+  int keep = rings.read();
+  sk.last_block_px = boundary_known;
+  std::vector<double> means;  // of the significant blocks
+  const double corr2 = static_cast<double>(p.corr_px) * p.corr_px;
+  for (int below = 0; below < p.patience && !rings.done() && rings.read() < p.max_rings;) {
+    double sum = 0;
+    long known = 0;
+    for (int i = 0; i < p.block_rings && !rings.done() && rings.read() < p.max_rings; ++i) {
+      const auto [s, n] = rings.next(e.raw);
+      sum += s;
+      known += n;
+    }
+    const double m = known ? sum / static_cast<double>(known) - nf.offset_px : 0.0;
+    const double detect = p.z * std::max(p.min_mean_px / p.z, nf.sigma_raw_px * std::sqrt(corr2 / static_cast<double>(std::max<long>(1, known))));
+    if (known > 0 && m > detect) {
+      means.push_back(m);
+      keep = rings.read();
+      sk.last_mean_px = m;
+      sk.last_block_px = known;
+      below = 0;
+    } else {
+      if (below == 0) sk.detect_px = detect;
+      ++below;
     }
   }
-  const int keep = std::max(last_sig, margin_px);
-  reg.region_px = 0;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const std::int32_t k = ring[static_cast<std::size_t>(y) * W + x];
-      reg.region.at(x, y) = k >= 0 && k <= keep;
-      reg.region_px += reg.region.at(x, y);
-    }
+  sk.rings = keep;
+  sk.blocks = static_cast<int>(means.size());
+  sk.decay_ratio = decay_ratio_of(means);
+  reg.region_px = rings.mark(keep, reg.region);
   return sk;
 }
 

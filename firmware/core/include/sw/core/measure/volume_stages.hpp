@@ -69,7 +69,6 @@ struct RegionParams {
   double false_k = 8.0, false_share = 0.05, false_jump_px = 1.0;
   double min_threshold_px = 0.02;  // never below the sub-pixel refinement's bias bound x 2
   int min_px = 64;
-  int margin_px = 3;  // rings grow_skirt adds at least (the box mean's spread of the edge)
 };
 struct Region {
   Gray8 core, region;
@@ -80,32 +79,42 @@ struct Region {
 [[nodiscard]] Region find_region(const Excess& e, const NoiseFloor& nf, const RegionParams& p);
 
 // The skirt: rings of one pixel around the core (8-connected, over
-// measurable pixels only) are added while their mean excess stands above
-// the floor: mean - offset > z sigma_ring, sigma_ring = sigma_raw
-// sqrt(corr^2 / n) (errors correlated over corr x corr pixels). A ring of a
-// few thousand pixels resolves hundredths of a pixel where a single pixel
-// resolves tenths, so a low skirt counts down to the scene's noise floor,
-// whatever the pile's height. `region` becomes the core with its significant
-// rings (at least margin_px of them).
+// measurable pixels only), read outwards. The first boundary_rings (the box
+// mean's reach past the core's edge) are always added. Past them the rings
+// are read in blocks of block_rings, and a block is added while its mean
+// excess stands above the floor: mean - offset > z sigma_block,
+// sigma_block = sigma_raw sqrt(corr^2 / n) (errors correlated over
+// corr x corr pixels, n the block's known pixels). A block of ten thousand
+// pixels resolves thousandths of a pixel where a single pixel resolves
+// tenths, so a low skirt counts down to the scene's noise floor, whatever
+// the pile's height. Blocks, not single rings: the threshold that drew the
+// core's edge selected the noise of the next rings low, and on a 1.69 m rig
+// their means fell to zero three rings out while the skirt went on for
+// thirty; a ring-by-ring test ended the skirt there (1.5 % of the volume).
+// `region` becomes the core with the boundary rings and the significant
+// blocks.
 struct SkirtParams {
-  double z = 2.0;        // significance of a ring's mean
-  int patience = 3;      // rings in a row below it end the skirt
+  double z = 2.0;          // significance of a block's mean
+  int boundary_rings = 3;  // MeasureParams::smooth_px: the box mean's reach (set by measure_volume)
+  int block_rings = 7;     // rings tested together: the noise's correlation length
+  int patience = 2;        // blocks in a row below significance end the skirt
   int max_rings = 400;
-  int corr_px = 7;       // as MeasureParams::noise_corr_px
-  // A ring's mean must also exceed this: below the sub-pixel refinement's
-  // bias bound a skirt cannot be told from the floor's own bias (rings of
+  int corr_px = 7;         // as MeasureParams::noise_corr_px
+  // A block's mean must also exceed this: below the sub-pixel refinement's
+  // bias bound a skirt cannot be told from the floor's own bias (blocks of
   // tens of thousands of pixels would otherwise grow over the whole floor).
   double min_mean_px = 0.01;
 };
 struct Skirt {
-  int rings = 0;                    // significant rings added
-  double last_mean_px = 0;          // mean excess of the last significant ring (above the offset)
-  double decay_rings = 0;           // e-folding length of the ring means, rings (0: not measured)
-  long last_ring_px = 0;            // pixels of the ring after the last significant one
-  double detect_px = 0;             // what a ring there could hide: z sigma_ring
+  int rings = 0;              // rings added: the boundary rings and the significant blocks'
+  int blocks = 0;             // significant blocks
+  double last_mean_px = 0;    // mean excess of the last significant block (above the offset)
+  double decay_ratio = 0;     // ratio of successive significant blocks' means (0: fewer than two)
+  long last_block_px = 0;     // known pixels of the last significant block (of the boundary rings when none)
+  double detect_px = 0;       // what a block past it could hide: z sigma_block
 };
-[[nodiscard]] Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, int margin_px,
-                               const SkirtParams& p, Region& reg);
+[[nodiscard]] Skirt grow_skirt(const Excess& e, const NoiseFloor& nf, const Gray8& measurable, const SkirtParams& p,
+                               Region& reg);
 
 // Where the region's outline meets what the box cannot measure (the frame's
 // edge, the unmeasured band): contact pixels of `core` with a 4-neighbour
