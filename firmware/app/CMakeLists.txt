@@ -15,24 +15,33 @@ add_custom_command(OUTPUT ${SW_MODBUS_MAP_HPP}
 # of the two cores idle for about two minutes of each build.
 add_custom_target(sw_modbus_map DEPENDS ${SW_MODBUS_MAP_HPP})
 
+# The rooms of the appliance (docs/architecture.md): cli/ the commands,
+# appliance/ the loop and what it owns, modbus/ the Modbus server,
+# service_port/ the service port and the settings it keeps.
 add_library(sw_app STATIC
-  src/capture.cpp
-  src/modbus_server.cpp
-  src/run_cmd.cpp
-  src/watchdog.cpp
-  src/disparity_cmd.cpp
-  src/measure_cmd.cpp
-  src/stored_tare.cpp
-  src/measurer.cpp
-  src/params_apply.cpp
-  src/params_cmd.cpp
-  src/pictures.cpp
-  src/png_out.cpp
-  src/service_handlers.cpp
-  src/service_server.cpp
-  src/settings_keeper.cpp
-  src/thread_pool.cpp
-  src/version_cmd.cpp
+  src/appliance/appliance.cpp
+  src/appliance/appliance_cycle.cpp
+  src/appliance/appliance_hooks.cpp
+  src/appliance/appliance_modbus.cpp
+  src/appliance/capture.cpp
+  src/appliance/logging.cpp
+  src/appliance/measurer.cpp
+  src/appliance/params_apply.cpp
+  src/appliance/run_config.cpp
+  src/appliance/stored_tare.cpp
+  src/appliance/thread_pool.cpp
+  src/appliance/watchdog.cpp
+  src/cli/disparity_cmd.cpp
+  src/cli/measure_cmd.cpp
+  src/cli/params_cmd.cpp
+  src/cli/png_out.cpp
+  src/cli/run_cmd.cpp
+  src/cli/version_cmd.cpp
+  src/modbus/modbus_server.cpp
+  src/service_port/pictures.cpp
+  src/service_port/service_handlers.cpp
+  src/service_port/service_server.cpp
+  src/service_port/settings_keeper.cpp
 )
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sw_app sw_modbus_map)

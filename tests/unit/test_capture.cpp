@@ -3,7 +3,7 @@
 
 #include <deque>
 
-#include "capture.hpp"
+#include "appliance/capture.hpp"
 #include "sw/hal/lines.hpp"
 
 namespace sw::app {

@@ -12,7 +12,7 @@
 #include "sw/core/simd/targets.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "sw/core/stereo/postprocess.hpp"
-#include "thread_pool.hpp"
+#include "appliance/thread_pool.hpp"
 
 namespace sw::core {
 namespace {

@@ -15,7 +15,7 @@
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "sw/core/stereo/refine.hpp"
-#include "thread_pool.hpp"
+#include "appliance/thread_pool.hpp"
 
 namespace sw::core::refine_rows {
 namespace {

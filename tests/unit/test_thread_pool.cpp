@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "thread_pool.hpp"
+#include "appliance/thread_pool.hpp"
 
 namespace sw::app {
 namespace {

@@ -4,11 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "disparity_cmd.hpp"
-#include "measure_cmd.hpp"
-#include "params_cmd.hpp"
-#include "run_cmd.hpp"
-#include "version_cmd.hpp"
+#include "cli/disparity_cmd.hpp"
+#include "cli/measure_cmd.hpp"
+#include "cli/params_cmd.hpp"
+#include "cli/run_cmd.hpp"
+#include "cli/version_cmd.hpp"
 
 int main(int argc, char** argv) {
   // The measuring cycle frees and reallocates the same large buffers every

@@ -1,7 +1,7 @@
 #pragma once
 // The camera pair. Backends: "replay:DIR" (a scene folder's load/ pair, with
-// injectable faults) and, where libcamera is found, "libcamera:ID0,ID1"
-// (not built yet).
+// injectable faults) and, in a build with libcamera, "libcamera:ID0,ID1"
+// (libcamera_camera.cpp; elsewhere make_camera says the build has none).
 #include <cstdint>
 #include <memory>
 #include <string>

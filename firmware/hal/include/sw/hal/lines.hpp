@@ -1,7 +1,8 @@
 #pragma once
 // Trigger and LED output lines, optional inputs. Backends: "sim" (records
-// every edge with its time; can be told to fail) and, where libgpiod (v1)
-// is found, "gpiod:CHIP:trigger=N,led=M" (not built yet, see the note).
+// every edge with its time; can be told to fail) and, in a build with
+// libgpiod (v1), "gpiod:CHIP:trigger=N,led=M" (gpiod_lines.cpp; elsewhere
+// make_lines says the build has none).
 #include <cstdint>
 #include <memory>
 #include <optional>

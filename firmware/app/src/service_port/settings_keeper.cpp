@@ -1,4 +1,4 @@
-#include "settings_keeper.hpp"
+#include "service_port/settings_keeper.hpp"
 
 #include <filesystem>
 #include <set>
@@ -8,7 +8,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "params_apply.hpp"
+#include "appliance/params_apply.hpp"
 #include "sw/core/image/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/service/files.hpp"

@@ -1,4 +1,4 @@
-#include "service_handlers.hpp"
+#include "service_port/service_handlers.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -25,9 +25,9 @@ std::string piece(const std::string& all, U offset, U max) {
 }
 constexpr const char* kSource = "service";
 
-}  // namespace
-
-void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceHooks& box, const FirmwareId& fw) {
+// The settings keeper's messages: identity, settings, parameter-set
+// transfer, the event log, the seal.
+void register_settings_handlers(ServiceServer& srv, SettingsKeeper& k, const FirmwareId& fw) {
   srv.on("identify", [&k, fw](const Fields&) {
     const Identity id = k.identity();
     return Fields{{"protocol_version", U{service::decl::kProtocolVersion}}, {"fw_version", fw.version},
@@ -68,12 +68,22 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
   });
   srv.on("confirm", [&k](const Fields&) { return Fields{{"set_id", k.confirm(kSource).id}}; });
   srv.on("rollback", [&k](const Fields&) { return Fields{{"set_id", k.rollback(kSource).id}}; });
-  srv.on("reboot", [](const Fields&) { return Fields{}; });
-  srv.after("reboot", [&box] { box.reboot(); });
   srv.on("download", [&k](const Fields& r) {
     const std::string all = k.active_bytes();
     return Fields{{"total", U(all.size())}, {"data", piece(all, service::u(r, "offset"), service::u(r, "max"))}};
   });
+  srv.on("log_read", [&k](const Fields& r) {
+    const std::size_t max = std::min<std::size_t>(service::u(r, "max"), service::decl::kMaxPayload - 64);
+    return Fields{{"last_seq", U{k.log_last_seq()}}, {"lines", k.log_lines(service::u(r, "from_seq"), max)}};
+  });
+  srv.on("seal", [&k](const Fields&) { return Fields{{"sealed", U{k.seal(kSource)}}}; });
+  srv.on("unseal", [&k](const Fields& r) { return Fields{{"sealed", U{k.unseal(service::s(r, "key"), kSource)}}}; });
+}
+
+// The running box's messages: trigger, results, pictures, captures, checks.
+void register_box_handlers(ServiceServer& srv, ApplianceHooks& box) {
+  srv.on("reboot", [](const Fields&) { return Fields{}; });
+  srv.after("reboot", [&box] { box.reboot(); });
   srv.on("trigger", [&box](const Fields&) { return Fields{{"queued", U{box.trigger()}}}; });
   srv.on("last_result", [&box](const Fields&) {
     const auto x = box.last_result();
@@ -95,10 +105,6 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
       throw ServiceError(Err::k_not_found, "measurement " + std::to_string(service::u(r, "seq")) +
                                                " was replaced by " + std::to_string(seq) + ": start again");
     return Fields{{"seq", U{seq}}, {"total", U(png.size())}, {"data", piece(png, service::u(r, "offset"), service::u(r, "max"))}};
-  });
-  srv.on("log_read", [&k](const Fields& r) {
-    const std::size_t max = std::min<std::size_t>(service::u(r, "max"), service::decl::kMaxPayload - 64);
-    return Fields{{"last_seq", U{k.log_last_seq()}}, {"lines", k.log_lines(service::u(r, "from_seq"), max)}};
   });
   srv.on("selftest", [&box](const Fields&) {
     bool ok = false;
@@ -123,8 +129,13 @@ void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceH
     return Fields{{"measured_m", c.diameter_m}, {"error_pct", 100.0 * (c.diameter_m / nominal - 1.0)},
                   {"points", U(c.points)}, {"rms_mm", 1000.0 * c.rms_m}, {"seq", U{c.seq}}};
   });
-  srv.on("seal", [&k](const Fields&) { return Fields{{"sealed", U{k.seal(kSource)}}}; });
-  srv.on("unseal", [&k](const Fields& r) { return Fields{{"sealed", U{k.unseal(service::s(r, "key"), kSource)}}}; });
+}
+
+}  // namespace
+
+void register_service_handlers(ServiceServer& srv, SettingsKeeper& k, ApplianceHooks& box, const FirmwareId& fw) {
+  register_settings_handlers(srv, k, fw);
+  register_box_handlers(srv, box);
 }
 
 }  // namespace sw::app

@@ -1,4 +1,4 @@
-#include "stored_tare.hpp"
+#include "appliance/stored_tare.hpp"
 
 #include <fstream>
 #include <system_error>

@@ -1,4 +1,4 @@
-#include "service_server.hpp"
+#include "service_port/service_server.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-#include "modbus_server.hpp"
+#include "modbus/modbus_server.hpp"
 
 #include <sys/select.h>
 #include <sys/socket.h>

@@ -1,4 +1,4 @@
-#include "params_cmd.hpp"
+#include "cli/params_cmd.hpp"
 
 #include <fstream>
 #include <iostream>

@@ -1,4 +1,4 @@
-#include "disparity_cmd.hpp"
+#include "cli/disparity_cmd.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,8 +14,8 @@
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/stereo/matcher.hpp"
-#include "png_out.hpp"
-#include "thread_pool.hpp"
+#include "cli/png_out.hpp"
+#include "appliance/thread_pool.hpp"
 
 namespace sw::app {
 namespace {
@@ -51,9 +51,8 @@ void write_colour(const std::string& path, const core::Disparity& d, int min_dis
   write_bgr_png(path, colour);
 }
 
-int run(const Options& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto t_all = Clock::now();
+// The matcher's parameters: its defaults, then what the options change.
+core::MatcherParams matcher_params(const Options& o) {
   core::MatcherParams p;
   p.min_disp = o.min_disp;
   p.max_disp = o.max_disp;
@@ -78,6 +77,13 @@ int run(const Options& o) {
   p.sgm.fit = o.fit == "parabola" ? core::SubpixelFit::kParabola
               : o.fit == "none"   ? core::SubpixelFit::kNone
                                   : core::SubpixelFit::kSymmetricV;
+  return p;
+}
+
+int run(const Options& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_all = Clock::now();
+  const core::MatcherParams p = matcher_params(o);
 
   auto t0 = Clock::now();
   const core::Gray8 left = core::read_png_gray(o.left);

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "service_server.hpp"
-#include "settings_keeper.hpp"
+#include "service_port/service_server.hpp"
+#include "service_port/settings_keeper.hpp"
 
 namespace sw::app {
 

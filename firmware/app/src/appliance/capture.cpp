@@ -1,4 +1,4 @@
-#include "capture.hpp"
+#include "appliance/capture.hpp"
 
 #include <cstdlib>
 

@@ -1,4 +1,4 @@
-#include "measurer.hpp"
+#include "appliance/measurer.hpp"
 
 #include <chrono>
 #include <algorithm>

@@ -1,4 +1,4 @@
-#include "watchdog.hpp"
+#include "appliance/watchdog.hpp"
 
 #include <systemd/sd-daemon.h>
 #include <time.h>

@@ -1,4 +1,4 @@
-#include "thread_pool.hpp"
+#include "appliance/thread_pool.hpp"
 
 #include <utility>
 

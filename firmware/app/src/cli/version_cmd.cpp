@@ -1,4 +1,4 @@
-#include "version_cmd.hpp"
+#include "cli/version_cmd.hpp"
 
 #include <ostream>
 

@@ -3,7 +3,7 @@
 // transfer (calibration checks, diagnostics) and encoded as PNG on request.
 #include <string>
 
-#include "measurer.hpp"
+#include "appliance/measurer.hpp"
 #include "sw/core/image/plane.hpp"
 
 namespace sw::app {

@@ -1,4 +1,4 @@
-#include "pictures.hpp"
+#include "service_port/pictures.hpp"
 
 #include "sw/service/files.hpp"
 

@@ -4,8 +4,8 @@
 // each schema field has one meaning in the firmware.
 #include <string>
 
-#include "capture.hpp"
-#include "measurer.hpp"
+#include "appliance/capture.hpp"
+#include "appliance/measurer.hpp"
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/measure/materials.hpp"
 #include "sw/service/param_set.hpp"

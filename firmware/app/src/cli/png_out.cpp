@@ -1,4 +1,4 @@
-#include "png_out.hpp"
+#include "cli/png_out.hpp"
 
 #include "sw/core/image/png_io.hpp"
 

@@ -1,4 +1,4 @@
-#include "params_apply.hpp"
+#include "appliance/params_apply.hpp"
 
 #include "sw/service/error.hpp"
 

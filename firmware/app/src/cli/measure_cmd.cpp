@@ -1,4 +1,4 @@
-#include "measure_cmd.hpp"
+#include "cli/measure_cmd.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,10 +19,10 @@
 #include "sw/core/measure/materials.hpp"
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
-#include "measurer.hpp"
-#include "stored_tare.hpp"
-#include "png_out.hpp"
-#include "thread_pool.hpp"
+#include "appliance/measurer.hpp"
+#include "appliance/stored_tare.hpp"
+#include "cli/png_out.hpp"
+#include "appliance/thread_pool.hpp"
 
 namespace sw::app {
 namespace {
@@ -99,32 +99,21 @@ core::Gray8 load_image(const fs::path& p) {
   return core::read_png_gray(p.string());
 }
 
-int run(const Options& o) {
-  const auto t_all = Clock::now();
-  nlohmann::ordered_json timing;
-  const fs::path scene(o.scene);
-  if (!fs::is_directory(scene)) throw core::Error(core::ErrorCode::kIo, "scene folder not found: " + o.scene);
-
-  const core::Material material = o.density > 0 ? core::Material{"custom", o.density, "given on the command line", {}}
-                                                : core::find_material(o.material.empty() ? "medium" : o.material);
-
-  auto t0 = Clock::now();
-  const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
-  ThreadPool pool(o.threads);
-  MeasurerSettings settings;
-  settings.measure.expected_camera_height_m = o.expect_height;
-  Measurer measurer(calib, pool, settings);
-  timing["rectify_maps"] = ms(t0);
-
-  // The tare: its stored map when what made it is unchanged, else matched
-  // from the pair (and stored). Its key and map, the load pair and the
-  // tare's left image (the band check's) are read side by side: each is
-  // serial (PNG decoding, SHA-256), the pool's workers share them. A
-  // failure is the lowest-numbered task's, as a serial read would report.
-  t0 = Clock::now();
+// The scene's images and its stored tare map.
+struct SceneImages {
   std::string key;
   std::optional<core::Disparity> stored;
-  core::Gray8 ll, lr, tl, tr;
+  core::Gray8 ll, lr, tl, tr;  // load left, right; tare left, right (right only without a stored map)
+};
+
+// The tare: its stored map when what made it is unchanged, else matched
+// from the pair (and stored). Its key and map, the load pair and the
+// tare's left image (the band check's) are read side by side: each is
+// serial (PNG decoding, SHA-256), the pool's workers share them. A
+// failure is the lowest-numbered task's, as a serial read would report.
+SceneImages read_scene(const fs::path& scene, const Options& o, const core::StereoCalibration& calib, ThreadPool& pool) {
+  SceneImages in;
+  auto& [key, stored, ll, lr, tl, tr] = in;
   const fs::path load_dir = scene / "load", tare_dir = scene / "tare";
   pool.run(4, [&](int k) {
     switch (k) {
@@ -145,35 +134,13 @@ int run(const Options& o) {
       if (g->width() != tl.width() || g->height() != tl.height())
         throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
   }
-  timing["load"] = ms(t0);
+  return in;
+}
 
-  t0 = Clock::now();
-  const char* tare_source = "reused";
-  if (stored) {
-    measurer.set_tare_map(std::move(*stored));
-    measurer.set_tare_image(tl);
-  } else {
-    measurer.set_tare(tl, tr);
-    tare_source = store_tare(scene, key, measurer.tare()) ? "matched, stored" : "matched";
-  }
-  timing["tare"] = ms(t0);
-  t0 = Clock::now();
-  const Measurement meas = measurer.measure(ll, lr, material);
-  for (const auto& [k, v] : meas.times) timing[k] = v;
-  for (const auto& [k, v] : meas.load_match.times) timing["disparity." + k] = v;
-  for (const auto& [k, v] : meas.volume.times) timing["measure." + k] = v;
+// The result as the JSON of docs/volume.md (its key order is the output's).
+nlohmann::ordered_json result_json(const Measurement& meas, const core::Material& material, const core::MatcherParams& mp,
+                                   const char* tare_source) {
   const core::MeasureResult& m = meas.volume;
-  const core::MatcherParams& mp = measurer.matcher_params();
-
-  if (!o.save_debug.empty()) {
-    t0 = Clock::now();
-    fs::create_directories(o.save_debug);
-    write_debug(fs::path(o.save_debug), meas.rect_left, meas.rect_right, meas.load_match.disp, mp, m);
-    core::write_pfm((fs::path(o.save_debug) / "height.pfm").string(), m.height);
-    timing["save_debug"] = ms(t0);
-  }
-  timing["total"] = ms(t_all);
-
   const core::MassResult& mass = meas.mass;
   nlohmann::ordered_json j;
   j["volume_m3"] = m.volume_m3;
@@ -213,6 +180,59 @@ int run(const Options& o) {
   j["threshold_m"] = {m.threshold_low_m, m.threshold_high_m};
   j["disparity_range"] = {mp.min_disp, mp.max_disp};
   j["tare"] = tare_source;
+  return j;
+}
+
+int run(const Options& o) {
+  const auto t_all = Clock::now();
+  nlohmann::ordered_json timing;
+  const fs::path scene(o.scene);
+  if (!fs::is_directory(scene)) throw core::Error(core::ErrorCode::kIo, "scene folder not found: " + o.scene);
+
+  const core::Material material = o.density > 0 ? core::Material{"custom", o.density, "given on the command line", {}}
+                                                : core::find_material(o.material.empty() ? "medium" : o.material);
+
+  auto t0 = Clock::now();
+  const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
+  ThreadPool pool(o.threads);
+  MeasurerSettings settings;
+  settings.measure.expected_camera_height_m = o.expect_height;
+  Measurer measurer(calib, pool, settings);
+  timing["rectify_maps"] = ms(t0);
+
+  t0 = Clock::now();
+  SceneImages in = read_scene(scene, o, calib, pool);
+  auto& [key, stored, ll, lr, tl, tr] = in;
+  timing["load"] = ms(t0);
+
+  t0 = Clock::now();
+  const char* tare_source = "reused";
+  if (stored) {
+    measurer.set_tare_map(std::move(*stored));
+    measurer.set_tare_image(tl);
+  } else {
+    measurer.set_tare(tl, tr);
+    tare_source = store_tare(scene, key, measurer.tare()) ? "matched, stored" : "matched";
+  }
+  timing["tare"] = ms(t0);
+  t0 = Clock::now();
+  const Measurement meas = measurer.measure(ll, lr, material);
+  for (const auto& [k, v] : meas.times) timing[k] = v;
+  for (const auto& [k, v] : meas.load_match.times) timing["disparity." + k] = v;
+  for (const auto& [k, v] : meas.volume.times) timing["measure." + k] = v;
+  const core::MeasureResult& m = meas.volume;
+  const core::MatcherParams& mp = measurer.matcher_params();
+
+  if (!o.save_debug.empty()) {
+    t0 = Clock::now();
+    fs::create_directories(o.save_debug);
+    write_debug(fs::path(o.save_debug), meas.rect_left, meas.rect_right, meas.load_match.disp, mp, m);
+    core::write_pfm((fs::path(o.save_debug) / "height.pfm").string(), m.height);
+    timing["save_debug"] = ms(t0);
+  }
+  timing["total"] = ms(t_all);
+
+  nlohmann::ordered_json j = result_json(meas, material, mp, tare_source);
   j["timing_ms"] = timing;
   if (o.json) {
     std::cout << j.dump(1) << "\n";

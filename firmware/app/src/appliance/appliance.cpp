@@ -1,0 +1,193 @@
+// The appliance's start, its loop and the parameter sets it takes in force.
+#include "appliance/appliance.hpp"
+
+#include "appliance/params_apply.hpp"
+#include "sw/core/image/error.hpp"
+#include "sw/core/image/png_io.hpp"
+#include "sw/version.hpp"
+
+namespace sw::app {
+
+Appliance::Appliance(const Config& c)
+    : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.stall_s * 1e9)),
+      keeper_({c.data_dir, c.event_log, c.seal_key_sha256}) {}
+
+int Appliance::fail(int code, const std::string& why) {
+  log_app_->error("{}", why);
+  return code;
+}
+
+int Appliance::run() {
+  std::string err;
+  clock_ = hal::make_clock("monotonic");
+  camera_ = hal::make_camera(c_.camera, *clock_, err);
+  if (!camera_) return fail(kExitHardware, err);
+  lines_ = hal::make_lines(c_.lines, *clock_, err);
+  if (!lines_) return fail(kExitHardware, err);
+  service::ParamSet factory;
+  try {
+    factory = factory_set(c_);
+  } catch (const std::exception& e) {
+    return fail(kExitConfig, std::string("factory parameter set: ") + e.what());
+  }
+  try {
+    set_ = keeper_.open(factory);
+  } catch (const std::exception& e) {
+    return fail(kExitStore, "data directory " + c_.data_dir + ": " + e.what());
+  }
+  const auto id = keeper_.identity();
+  log_app_->info("parameter set '{}' ({}, generation {}), audit counter {}, {}", id.set_id, id.set_state,
+                 id.generation, id.audit_counter, id.sealed ? "sealed" : "unsealed");
+  keeper_.on_apply([this](const service::ParamSet& p) {
+    std::lock_guard lk(mu_);
+    pending_ = p;
+    cv_.notify_all();
+  });
+  material_ = set_.i("materials.default");
+  build_measurer();
+  capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
+  pub_.material_index = static_cast<std::uint16_t>(material_);
+  server_ = std::make_unique<ModbusServer>(c_.bind, c_.port, [this](int a, std::uint16_t v) { return on_write(a, v); });
+  publish_status();  // the first client reads the real status (tare missing, sealed), not zeros
+  if (const int code = open_ports()) return code;
+  publish_status();
+  log_app_->info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
+                 lines_->describe(), c_.bind, c_.port, set_.f64("schedule.period_s"));
+  wd_.start();
+  loop();
+  wd_.stop();
+  service_.stop();
+  server_->stop();
+  log_app_->info("stereoweighd stopped");
+  return exit_code_;
+}
+
+int Appliance::open_ports() {
+  std::string err;
+  if (!server_->start(err)) return fail(kExitModbus, err);
+  if (!c_.rtu.device.empty()) {
+    ModbusServer::Rtu rtu = c_.rtu;
+    rtu.baud = set_.i("modbus.baud");
+    rtu.parity = set_.s("modbus.parity")[0];
+    rtu.slave_id = set_.i("modbus.slave_id");
+    if (!server_->start_rtu(rtu, err)) return fail(kExitModbus, err);
+    if (!err.empty()) log_modbus_->warn("{}", err);
+    log_modbus_->info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", rtu.device, rtu.baud, rtu.parity,
+                      rtu.stop_bits, rtu.slave_id);
+  }
+  if (!c_.service_device.empty()) {
+    register_service_handlers(service_, keeper_, *this, {build::kVersion, build::kGitHash});
+    if (!service_.start(c_.service_device, c_.service_serial, err)) return fail(kExitService, "service port: " + err);
+    log_app_->info("service port on {} ({} baud)", c_.service_device, c_.service_serial.baud);
+  }
+  return 0;
+}
+
+// The stored tare of the set in force; else, for replay and demos, the
+// tare pair named in the configuration (taken anew at every start, never
+// stored).
+void Appliance::build_measurer() {
+  measurer_ = std::make_unique<Measurer>(calibration_of(set_), pool_, measurer_settings_of(set_));
+  std::string why;
+  if (auto t = keeper_.load_tare(&why)) {
+    try {
+      measurer_->set_tare_map(std::move(*t));
+      log_measure_->info("stored tare {}... in force", set_.s("tare.sha256").substr(0, 16));
+    } catch (const core::Error& e) {
+      log_measure_->warn("stored tare refused: {}", e.what());
+    }
+  } else if (!set_.s("tare.sha256").empty()) {
+    log_measure_->warn("{}: take a tare (command 2) with the hopper empty", why);
+  }
+  if (!measurer_->has_tare() && !c_.tare_left.empty()) {
+    try {
+      measurer_->set_tare(core::read_png_gray(c_.tare_left), core::read_png_gray(c_.tare_right));
+    } catch (const core::Error& e) {
+      log_measure_->warn("tare from the configuration refused: {}", e.what());
+    }
+  }
+}
+
+// Loop thread: a set that came into force (service port, Modbus) is applied
+// between cycles. A new calibration or matcher needs a new tare.
+void Appliance::apply_pending() {
+  std::optional<service::ParamSet> p;
+  {
+    std::lock_guard lk(mu_);
+    p.swap(pending_);
+  }
+  if (!p) return;
+  const bool rebuild = changes_measuring(set_, *p);
+  set_ = *p;
+  if (rebuild) {
+    build_measurer();
+    log_measure_->info("parameter set '{}' in force: measurer rebuilt", set_.id);
+  } else {
+    log_measure_->info("parameter set '{}' in force", set_.id);
+  }
+  std::lock_guard lk(mu_);  // selftest() uses capture_ from the service thread
+  capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
+}
+
+// Under mu_.
+void Appliance::clear_faults() {
+  clear_ = false;
+  pub_.count_camera_timeout = pub_.count_sync_skew = pub_.count_dark_frame = pub_.count_frozen_frame =
+      pub_.count_measure_failed = 0;
+  pub_.fault_code = 0;
+  pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
+}
+
+// Waits for a command, a queued job, a new set or the next period (200 ms
+// at most, for the watchdog and the gate input); says what is due.
+Appliance::Work Appliance::wait_for_work(std::chrono::steady_clock::time_point& next) {
+  const double period_s = set_.f64("schedule.period_s");
+  const bool on_gate = set_.b("schedule.on_gate_closed");
+  Work w;
+  std::unique_lock lk(mu_);
+  const auto wake = period_s > 0 ? std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(200))
+                                 : std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+  cv_.wait_until(lk, wake, [this] { return trigger_ || tare_ || clear_ || g_stop || pending_.has_value() || !jobs_.empty(); });
+  w.jobs.swap(jobs_);
+  if (clear_) clear_faults();
+  bool gate_edge = false;
+  if (on_gate) {
+    const auto closed = lines_->get(hal::Input::kGateClosed);
+    gate_edge = closed && *closed && !gate_was_closed_;
+    if (closed) gate_was_closed_ = *closed;
+    if (gate_edge) log_capture_->info("hopper gate closed: measuring");
+  }
+  const bool due = (period_s > 0 && std::chrono::steady_clock::now() >= next) || gate_edge;
+  w.tare = tare_;
+  w.measure = trigger_ || due;
+  tare_ = trigger_ = false;
+  if (due && !gate_edge) next += std::chrono::microseconds(static_cast<std::int64_t>(period_s * 1e6));
+  if (due && next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now();
+  measuring_ = w.tare || w.measure || !w.jobs.empty();
+  return w;
+}
+
+void Appliance::loop() {
+  auto next = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    wd_.beat();
+    apply_pending();
+    Work w = wait_for_work(next);
+    publish_status();
+    if (g_stop) break;
+    for (auto& job : w.jobs) job();  // service-port work that captures (tare survey, sphere check)
+    if (w.tare) cycle(true);
+    if (w.measure) cycle(false);
+    if (good_cycle_) {
+      good_cycle_ = false;
+      keeper_.on_good_cycle();
+    }
+    {
+      std::lock_guard lk(mu_);
+      measuring_ = false;
+    }
+    publish_status();
+  }
+}
+
+}  // namespace sw::app

@@ -1,0 +1,120 @@
+// The measuring cycle (loop thread): capture, then a tare or a measurement,
+// its faults counted, its figures published; the previous good result
+// stays in force when a cycle fails.
+#include "appliance/appliance.hpp"
+#include "appliance/params_apply.hpp"
+#include "sw/core/image/error.hpp"
+
+namespace sw::app {
+namespace mm = modbus_map;
+
+// Loop thread only: pub_ is the loop's; published_ the copy others read.
+void Appliance::publish_status() {
+  const Identity id = keeper_.identity();
+  std::lock_guard lk(mu_);
+  std::uint16_t s = pub_.status & static_cast<std::uint16_t>(~(mm::kStatus_measuring | mm::kStatus_tare_missing |
+                                                               mm::kStatus_sealed | mm::kStatus_params_trial));
+  if (measuring_) s |= mm::kStatus_measuring;
+  if (!measurer_->has_tare()) s |= mm::kStatus_tare_missing;
+  if (id.sealed) s |= mm::kStatus_sealed;
+  if (id.set_state == "trial") s |= mm::kStatus_params_trial;
+  pub_.status = s;
+  pub_.param_generation = static_cast<std::uint32_t>(id.generation);
+  pub_.param_checksum = static_cast<std::uint32_t>(id.set_sha256[0]) << 24 | static_cast<std::uint32_t>(id.set_sha256[1]) << 16 |
+                        static_cast<std::uint32_t>(id.set_sha256[2]) << 8 | id.set_sha256[3];
+  pub_.audit_counter = static_cast<std::uint32_t>(id.audit_counter);
+  pub_.density_kg_m3 = static_cast<std::uint16_t>(std::lround(set_.f64(density_key(material_))));
+  published_ = pub_;
+  server_->publish(pub_);
+}
+
+void Appliance::set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* counter) {
+  if (counter) ++*counter;
+  log_capture_->warn("fault {}", code);
+  pub_.fault_code = code;
+  pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | bit | mm::kStatus_fault);
+}
+
+void Appliance::cycle(bool take_tare) {
+  const auto t_capture = std::chrono::system_clock::now();
+  CaptureOutcome o = capture_->capture();
+  // Pairs discarded for skew count even when a later retry succeeds.
+  pub_.count_sync_skew += static_cast<std::uint32_t>(o.skew_discarded);
+  struct FaultRow {
+    CaptureFault fault;
+    std::uint16_t code, bit;
+    std::uint32_t Published::*counter;  // null: already counted (skew, above)
+  };
+  static constexpr FaultRow kFaults[] = {
+      {CaptureFault::kTimeout, mm::kFault_camera_timeout, mm::kStatus_camera_timeout, &Published::count_camera_timeout},
+      {CaptureFault::kLines, mm::kFault_camera_timeout, mm::kStatus_camera_timeout, &Published::count_camera_timeout},
+      {CaptureFault::kSkew, mm::kFault_sync_skew, mm::kStatus_sync_skew, nullptr},
+      {CaptureFault::kDark, mm::kFault_dark_frame, mm::kStatus_dark_frame, &Published::count_dark_frame},
+      {CaptureFault::kFrozen, mm::kFault_frozen_frame, mm::kStatus_frozen_frame, &Published::count_frozen_frame},
+  };
+  for (const FaultRow& f : kFaults)
+    if (f.fault == o.fault) {
+      set_fault(f.code, f.bit, f.counter ? &(pub_.*f.counter) : nullptr);
+      return;
+    }
+  try {
+    if (take_tare) {
+      tare_cycle(o);
+    } else if (!measurer_->has_tare()) {
+      pub_.fault_code = mm::kFault_tare_missing;
+      pub_.status |= mm::kStatus_fault;
+    } else {
+      measure_cycle(o, t_capture);
+    }
+  } catch (const core::Error& e) {
+    log_measure_->warn("measurement refused: {}", e.what());
+    set_fault(mm::kFault_measure_refused, mm::kStatus_low_quality, &pub_.count_measure_failed);
+  }
+}
+
+void Appliance::tare_cycle(CaptureOutcome& o) {
+  measurer_->set_tare(o.pair.left.image, o.pair.right.image);
+  pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
+  pub_.fault_code = 0;
+  try {
+    keeper_.store_tare(measurer_->tare(), "modbus");
+    log_measure_->info("tare taken and stored");
+  } catch (const std::exception& e) {
+    log_measure_->warn("tare taken but not stored (lost at the next restart): {}", e.what());
+  }
+}
+
+void Appliance::measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time_point t_capture) {
+  const core::Material material = material_of(set_, material_);
+  Measurement m = measurer_->measure(o.pair.left.image, o.pair.right.image, material);
+  ++pub_.seq;
+  ++pub_.measurements_total;
+  pub_.capture_time_ms = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(t_capture.time_since_epoch()).count());
+  pub_.volume_m3 = static_cast<float>(m.volume.volume_m3);
+  pub_.mass_kg = static_cast<float>(m.mass.mass_kg);
+  pub_.level_m = static_cast<float>(m.volume.max_height_m);
+  pub_.quality = static_cast<float>(m.volume.valid_fraction);
+  pub_.material_index = static_cast<std::uint16_t>(material_);
+  pub_.volume_u_m3 = static_cast<float>(m.volume.volume_u_m3);
+  pub_.mass_u_kg = static_cast<float>(m.volume.volume_u_m3 * material.density_kg_m3);
+  pub_.inconsistency = static_cast<std::uint16_t>(m.volume.inconsistent);
+  if (m.volume.valid()) {
+    pub_.fault_code = 0;
+    pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits & ~mm::kStatus_valid) | mm::kStatus_valid);
+    good_cycle_ = true;
+  } else {  // figures published, never as valid
+    const auto reasons = core::reason_names(m.volume.inconsistent);
+    std::string why;
+    for (const auto& r : reasons) why += (why.empty() ? "" : ", ") + r;
+    log_measure_->warn("measurement inconsistent: {}", why);
+    set_fault(mm::kFault_inconsistent, mm::kStatus_inconsistent, &pub_.count_inconsistent);
+    pub_.status = static_cast<std::uint16_t>(pub_.status & ~mm::kStatus_valid);
+  }
+  std::lock_guard pk(pic_mu_);
+  pic_ = std::make_unique<Pictures>(Pictures{std::move(o.pair.left.image), std::move(o.pair.right.image), std::move(m)});
+  pic_seq_ = pub_.seq;
+  png_cache_.clear();
+}
+
+}  // namespace sw::app
