@@ -259,6 +259,19 @@ def test_a_bad_config_is_refused_with_the_key_named(daemon, tmp_path):
     assert p.returncode == 20 and "unknown key 'colour'" in p.stdout + p.stderr
 
 
+@pytest.mark.parametrize("section,key,value", [("capture", "retries", 11), ("capture", "led_max_duty", 0.001),
+                                               ("capture", "timeout_ms", 5), ("schedule", "period_s", -1),
+                                               ("schedule", "on_gate_closed", "yes")])
+def test_capture_and_schedule_keys_are_checked_by_the_parameter_schema(daemon, tmp_path, section, key, value):
+    """The run configuration's capture and schedule keys are the schema's: its ranges refuse them, before any hardware."""
+    cfg = tmp_path / "bad.json"
+    cfg.write_text(json.dumps({"camera": "replay:/nowhere", "calibration": "x", "data_dir": str(tmp_path),
+                               section: {key: value}}))
+    p = subprocess.run([str(daemon), "run", "--config", str(cfg)], capture_output=True, text=True, timeout=20)
+    out = p.stdout + p.stderr
+    assert p.returncode == 20 and f"{section}.{key}" in out, out
+
+
 def test_the_aarch64_daemon_under_qemu_publishes_the_same_numbers(daemon, aarch64_cmd, scene, tmp_path):
     ref = json.loads(subprocess.run([str(daemon), "measure", str(scene), "--json", "--material", "medium"],
                                     capture_output=True, text=True, check=True).stdout)

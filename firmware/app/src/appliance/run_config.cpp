@@ -9,6 +9,8 @@
 #include "modbus_map.hpp"
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/image/error.hpp"
+#include "sw/service/error.hpp"
+#include "sw/service/param_set.hpp"
 
 namespace sw::app {
 namespace {
@@ -46,13 +48,30 @@ void parse_modbus(const json& m, Config& c) {
   c.rtu.rs485 = r.value("rs485", false);
 }
 
-void parse_capture(const json& k, CaptureParams& c) {
-  c.settle_ns = static_cast<std::int64_t>(k.value("settle_ms", 5.0) * 1e6);
-  c.pulse_ns = static_cast<std::int64_t>(k.value("pulse_us", 100.0) * 1e3);
-  c.timeout_ns = static_cast<std::int64_t>(k.value("timeout_ms", 1000.0) * 1e6);
-  c.skew_limit_ns = static_cast<std::int64_t>(k.value("skew_limit_us", 200.0) * 1e3);
-  c.retries = k.value("retries", 2);
-  c.led_max_duty = k.value("led_max_duty", 0.5);
+// The configuration's capture and schedule keys are the parameter schema's
+// (declarations/param_schema.json, "capture.*", "schedule.*"): a key left
+// out takes the schema's default, and a value is checked by the schema's
+// own validator, as a parameter set's is.
+json declared(const json& section, const std::string& key, const std::string& path) {
+  const service::Schema& schema = service::Schema::get();
+  const std::string name = key.substr(key.find('.') + 1);
+  json v = section.contains(name) ? section[name] : schema.find(key)->def;
+  try {
+    schema.check(key, v);
+  } catch (const service::ServiceError& e) {
+    throw core::Error(core::ErrorCode::kInvalidArgument, path + ": " + e.what());
+  }
+  return v;
+}
+
+void parse_capture(const json& k, const std::string& path, CaptureParams& c) {
+  auto get = [&](const char* key) { return declared(k, key, path).get<double>(); };
+  c.settle_ns = static_cast<std::int64_t>(get("capture.settle_ms") * 1e6);
+  c.pulse_ns = static_cast<std::int64_t>(get("capture.pulse_us") * 1e3);
+  c.timeout_ns = static_cast<std::int64_t>(get("capture.timeout_ms") * 1e6);
+  c.skew_limit_ns = static_cast<std::int64_t>(get("capture.skew_limit_us") * 1e3);
+  c.retries = declared(k, "capture.retries", path).get<int>();
+  c.led_max_duty = get("capture.led_max_duty");
 }
 
 void parse_log(const json& l, Config& c) {
@@ -84,12 +103,12 @@ Config parse(const json& j, const std::string& path) {
     c.tare_right = j["tare"].at("right").get<std::string>();
   }
   if (j.contains("modbus")) parse_modbus(j["modbus"], c);
-  if (j.contains("schedule")) {
-    c.period_s = j["schedule"].value("period_s", 0.0);
-    c.on_gate_closed = j["schedule"].value("on_gate_closed", false);
-  }
+  const json none = json::object();
+  const json& schedule = j.contains("schedule") ? j["schedule"] : none;
+  c.period_s = declared(schedule, "schedule.period_s", path).get<double>();
+  c.on_gate_closed = declared(schedule, "schedule.on_gate_closed", path).get<bool>();
   if (j.contains("log")) parse_log(j["log"], c);
-  if (j.contains("capture")) parse_capture(j["capture"], c.capture);
+  parse_capture(j.contains("capture") ? j["capture"] : none, path, c.capture);
   c.material = j.value("material", c.material);
   c.threads = j.value("threads", c.threads);
   if (j.contains("watchdog")) c.stall_s = j["watchdog"].value("stall_s", c.stall_s);
@@ -107,10 +126,6 @@ void check_ranges(const Config& c, const std::string& path) {
     range(c.rtu.slave_id >= 1 && c.rtu.slave_id <= 247, "modbus.rtu.slave_id must be 1..247");
     range(c.rtu.baud >= 1200 && c.rtu.baud <= 921600, "modbus.rtu.baud must be 1200..921600");
   }
-  range(c.period_s >= 0 && c.period_s <= 86400, "schedule.period_s must be 0..86400");
-  range(c.capture.retries >= 0 && c.capture.retries <= 10, "capture.retries must be 0..10");
-  range(c.capture.led_max_duty > 0 && c.capture.led_max_duty <= 1, "capture.led_max_duty must be in (0, 1]");
-  range(c.capture.timeout_ns > 0 && c.capture.skew_limit_ns >= 0, "capture times must be positive");
   range(c.material >= mm::kMaterialMin && c.material <= mm::kMaterialMax, "material must be 0..2");
   range(c.threads >= 1 && c.threads <= 64, "threads must be 1..64");
   range(c.stall_s > 0, "watchdog.stall_s must be > 0");
