@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 
 #include "sw/core/image/error.hpp"
 #include "sw/core/image/pfm.hpp"
@@ -109,6 +110,44 @@ TEST(Png, MissingAndCorruptFilesGetSpecificErrors) {
     EXPECT_EQ(e.code(), ErrorCode::kFormat);
   }
   std::filesystem::remove(path);
+}
+
+// The encoders work in memory (the service port sends pictures without a
+// file); what they write, the decoder and libpng's file reader take back
+// pixel for pixel. The width is odd so that the rows are padded.
+TEST(Png, EncodesInMemoryAndDecodesTheSamePixels) {
+  std::mt19937 rng(std::random_device{}());
+  std::uniform_int_distribution<int> byte(0, 255), side(1, 97);
+  Gray8 g(side(rng) | 1, side(rng));
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x) g.at(x, y) = static_cast<std::uint8_t>(byte(rng));
+  const std::string png = encode_png_gray(g);
+  const Gray8 back = decode_png_gray(png);
+  ASSERT_EQ(back.width(), g.width());
+  ASSERT_EQ(back.height(), g.height());
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x) ASSERT_EQ(back.at(x, y), g.at(x, y)) << x << "," << y;
+
+  // RGB comes back as its BT.601 luma
+  Plane<std::uint8_t> rgb(3 * g.width(), g.height());
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < 3 * g.width(); ++x) rgb.at(x, y) = static_cast<std::uint8_t>(byte(rng));
+  const Gray8 luma = decode_png_gray(encode_png_rgb(rgb, g.width()));
+  for (int y = 0; y < g.height(); ++y)
+    for (int x = 0; x < g.width(); ++x) {
+      const int r = rgb.at(3 * x, y), gr = rgb.at(3 * x + 1, y), b = rgb.at(3 * x + 2, y);
+      ASSERT_EQ(luma.at(x, y), (77 * r + 150 * gr + 29 * b + 128) >> 8);
+    }
+
+  // every cut of the bytes is a format error, never a crash or a picture
+  for (std::size_t n : {std::size_t{0}, std::size_t{7}, std::size_t{8}, png.size() / 2, png.size() - 1}) {
+    try {
+      (void)decode_png_gray(std::string_view(png).substr(0, n), "cut");
+      FAIL() << n << " of " << png.size() << " bytes decoded";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kFormat) << n;
+    }
+  }
 }
 
 }  // namespace

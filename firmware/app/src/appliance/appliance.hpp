@@ -53,7 +53,7 @@ class Appliance : public ApplianceHooks {
   bool trigger() override;
   Result last_result() override;
   std::uint32_t uptime_s() override;
-  std::string image_png(int kind, std::uint32_t* seq) override;
+  std::string image_png(service::decl::ImageKind kind, std::uint32_t* seq) override;
   std::string selftest(bool* ok) override;
   TareReport take_tare(int count) override;
   SphereReport check_sphere() override;
@@ -115,10 +115,9 @@ class Appliance : public ApplianceHooks {
   std::mutex pic_mu_;
   std::unique_ptr<Pictures> pic_;
   std::uint32_t pic_seq_ = 0;
-  std::map<int, std::string> png_cache_;
   core::Gray8 cap_l_, cap_r_;  // the last raw capture (under pic_mu_)
   std::uint32_t cap_seq_ = 0;
-  std::string cap_png_[2];
+  std::map<service::decl::ImageKind, std::string> png_cache_;  // encoded on request, cleared by a new picture
 };
 
 }  // namespace sw::app

@@ -5,6 +5,7 @@
 
 #include "appliance/appliance.hpp"
 #include "sw/core/image/error.hpp"
+#include "sw/core/image/png_io.hpp"
 #include "sw/service/error.hpp"
 
 namespace sw::app {
@@ -50,19 +51,15 @@ std::uint32_t Appliance::uptime_s() {
       std::chrono::duration_cast<std::chrono::seconds>(std::chrono::steady_clock::now() - started_).count());
 }
 
-std::string Appliance::image_png(int kind, std::uint32_t* seq) {
+std::string Appliance::image_png(service::decl::ImageKind kind, std::uint32_t* seq) {
+  using K = service::decl::ImageKind;
   std::lock_guard lk(pic_mu_);
-  if (kind >= 6) {  // the last raw capture
-    *seq = cap_seq_;
-    if (cap_seq_ == 0) return {};
-    auto& png = cap_png_[kind - 6];
-    if (png.empty()) png = encode_gray_png(kind == 6 ? cap_l_ : cap_r_, c_.data_dir);
-    return png;
-  }
-  *seq = pic_seq_;
-  if (!pic_) return {};
+  const bool of_capture = kind == K::k_capture_left || kind == K::k_capture_right;
+  *seq = of_capture ? cap_seq_ : pic_seq_;
+  if (of_capture ? cap_seq_ == 0 : !pic_) return {};
   auto& png = png_cache_[kind];
-  if (png.empty()) png = encode_picture(*pic_, kind, c_.data_dir);
+  if (png.empty())
+    png = of_capture ? core::encode_png_gray(kind == K::k_capture_left ? cap_l_ : cap_r_) : encode_picture(*pic_, kind);
   return png;
 }
 
@@ -105,8 +102,7 @@ ApplianceHooks::CaptureReport Appliance::capture_raw() {
     std::lock_guard pk(pic_mu_);
     cap_l_ = std::move(o.pair.left.image);
     cap_r_ = std::move(o.pair.right.image);
-    cap_png_[0].clear();
-    cap_png_[1].clear();
+    png_cache_.clear();
     ++cap_seq_;
     return CaptureReport{cap_seq_, cap_l_.width(), cap_l_.height()};
   }, 15);

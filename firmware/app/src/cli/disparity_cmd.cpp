@@ -34,23 +34,6 @@ struct Options {
   int repeat = 1;
 };
 
-// Disparity in colour for people: near = warm, invalid = black.
-void write_colour(const std::string& path, const core::Disparity& d, int min_disp, int max_disp) {
-  cv::Mat grey(d.height(), d.width(), CV_8UC1), colour;
-  const float span = static_cast<float>(std::max(1, max_disp - min_disp));
-  for (int y = 0; y < d.height(); ++y)
-    for (int x = 0; x < d.width(); ++x) {
-      const float v = d.at(x, y);
-      grey.at<std::uint8_t>(y, x) =
-          std::isfinite(v) ? static_cast<std::uint8_t>(std::clamp((v - static_cast<float>(min_disp)) / span * 255.0f, 0.0f, 255.0f)) : 0;
-    }
-  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
-  for (int y = 0; y < d.height(); ++y)
-    for (int x = 0; x < d.width(); ++x)
-      if (!std::isfinite(d.at(x, y))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-  write_bgr_png(path, colour);
-}
-
 // The matcher's parameters: its defaults, then what the options change.
 core::MatcherParams matcher_params(const Options& o) {
   core::MatcherParams p;
@@ -123,7 +106,7 @@ int run(const Options& o) {
 
   t0 = Clock::now();
   core::write_pfm(o.out, r.disp);
-  if (!o.png.empty()) write_colour(o.png, r.disp, p.min_disp, p.max_disp);
+  if (!o.png.empty()) write_bgr_png(o.png, coloured(r.disp, p.min_disp, p.max_disp, cv::COLORMAP_TURBO));
   const double t_save = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
   long valid = 0;

@@ -54,26 +54,9 @@ void write_debug(const fs::path& dir, const core::Gray8& l, const core::Gray8& r
     }
   for (int y = 16; y < H; y += 32) cv::line(pair, {0, y}, {2 * W - 1, y}, cv::Scalar(0, 255, 0), 1);
   write_bgr_png((dir / "rectified_pair.png").string(), pair);
-  // disparity in colour (invalid black)
-  cv::Mat grey(H, W, CV_8U), colour;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float v = d.at(x, y);
-      grey.at<std::uint8_t>(y, x) = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>(255.0 * (v - static_cast<float>(mp.min_disp)) / (mp.max_disp - mp.min_disp)) : 0;
-    }
-  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (!std::isfinite(d.at(x, y))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-  write_bgr_png((dir / "disparity.png").string(), colour);
+  write_bgr_png((dir / "disparity.png").string(), coloured(d, mp.min_disp, mp.max_disp, cv::COLORMAP_TURBO));
   // height above the reference, 0 .. max, with the region outlined
-  const double top = std::max(1e-3, m.max_height_m);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const float h = m.height.at(x, y);
-      grey.at<std::uint8_t>(y, x) = std::isfinite(h) ? cv::saturate_cast<std::uint8_t>(255.0 * h / top) : 0;
-    }
-  cv::applyColorMap(grey, colour, cv::COLORMAP_VIRIDIS);
+  cv::Mat colour = coloured(m.height, 0.0, std::max(1e-3, m.max_height_m), cv::COLORMAP_VIRIDIS);
   cv::Mat reg(H, W, CV_8U);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) reg.at<std::uint8_t>(y, x) = m.region.at(x, y) ? 255 : 0;

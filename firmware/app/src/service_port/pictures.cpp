@@ -1,15 +1,8 @@
 #include "service_port/pictures.hpp"
 
-#include "sw/service/files.hpp"
-
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "sw/core/image/png_io.hpp"
 
@@ -47,27 +40,19 @@ core::Gray8 scaled(const core::Plane<float>& f, bool floor_at_zero) {
 
 }  // namespace
 
-std::string encode_picture(const Pictures& p, int kind, const std::string& tmp_dir) {
-  core::Gray8 made;
-  const core::Gray8* g = &made;
+std::string encode_picture(const Pictures& p, service::decl::ImageKind kind) {
+  using K = service::decl::ImageKind;
   switch (kind) {
-    case 0: g = &p.raw_left; break;
-    case 1: g = &p.raw_right; break;
-    case 2: g = &p.m.rect_left; break;
-    case 3: g = &p.m.rect_right; break;
-    case 4: made = scaled(p.m.load_match.disp, false); break;
-    case 5: made = scaled(p.m.volume.height, true); break;
-    default: return {};
+    case K::k_raw_left: return core::encode_png_gray(p.raw_left);
+    case K::k_raw_right: return core::encode_png_gray(p.raw_right);
+    case K::k_rect_left: return core::encode_png_gray(p.m.rect_left);
+    case K::k_rect_right: return core::encode_png_gray(p.m.rect_right);
+    case K::k_disparity: return core::encode_png_gray(scaled(p.m.load_match.disp, false));
+    case K::k_height: return core::encode_png_gray(scaled(p.m.volume.height, true));
+    case K::k_capture_left:
+    case K::k_capture_right: break;
   }
-  return encode_gray_png(*g, tmp_dir);
-}
-
-std::string encode_gray_png(const core::Gray8& g, const std::string& tmp_dir) {
-  const auto path = std::filesystem::path(tmp_dir) / ("picture-" + std::to_string(::getpid()) + ".png");
-  core::write_png_gray(path.string(), g);
-  std::string bytes = service::read_file(path.string()).value_or("");
-  std::filesystem::remove(path);
-  return bytes;
+  return {};
 }
 
 }  // namespace sw::app

@@ -97,9 +97,10 @@ void register_box_handlers(ServiceServer& srv, ApplianceHooks& box) {
   });
   srv.on("image", [&box](const Fields& r) {
     const U kind = service::u(r, "kind");
-    if (kind > 7) throw ServiceError(Err::k_not_found, "image kinds are 0..7");
+    if (kind >= service::decl::kImageKinds)
+      throw ServiceError(Err::k_not_found, "image kinds are 0.." + std::to_string(service::decl::kImageKinds - 1));
     std::uint32_t seq = 0;
-    const std::string png = box.image_png(static_cast<int>(kind), &seq);
+    const std::string png = box.image_png(static_cast<service::decl::ImageKind>(kind), &seq);
     if (png.empty()) throw ServiceError(Err::k_not_found, "no measurement yet: trigger one first");
     if (service::u(r, "seq") != 0 && service::u(r, "seq") != seq)
       throw ServiceError(Err::k_not_found, "measurement " + std::to_string(service::u(r, "seq")) +

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "service_decl.hpp"
 #include "service_port/service_server.hpp"
 #include "service_port/settings_keeper.hpp"
 
@@ -22,9 +23,9 @@ class ApplianceHooks {
   };
   virtual Result last_result() = 0;
   virtual std::uint32_t uptime_s() = 0;
-  // PNG of picture `kind` of the last measurement; empty if there is none.
-  // `seq` receives the measurement it belongs to.
-  virtual std::string image_png(int kind, std::uint32_t* seq) = 0;
+  // PNG of picture `kind` of the last measurement or capture; empty if there
+  // is none. `seq` receives the measurement or capture it belongs to.
+  virtual std::string image_png(service::decl::ImageKind kind, std::uint32_t* seq) = 0;
   virtual std::string selftest(bool* ok) = 0;
   struct TareReport {
     std::string set_id;

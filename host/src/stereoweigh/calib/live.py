@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 
 from ..ops.box import download_image
-from ..transport.service import ServiceClient
+from ..transport.service import ServiceClient, image_kinds
 from .boards import Board
 
 MIN_SHIFT = 0.05      # of the image width: a view whose board centre moved less is a repeat ...
@@ -41,7 +41,7 @@ def capture_views(c: ServiceClient, board: Board, out: pathlib.Path, want: int, 
         n += 1
         c.call("capture", timeout_s=15.0, retries=1)
         imgs = []
-        for kind in (6, 7):
+        for kind in image_kinds("capture").values():  # left, then right
             png, _ = download_image(c, kind)
             imgs.append(cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_GRAYSCALE))
         dl, dr = board.detect(imgs[0]), board.detect(imgs[1])

@@ -10,9 +10,9 @@ import time
 import cv2
 import numpy as np
 
-from ..transport.service import ServiceClient, ServiceError
+from ..transport.service import ServiceClient, ServiceError, image_kinds
 
-KINDS = {"raw_left": 0, "raw_right": 1, "rect_left": 2, "rect_right": 3, "disparity": 4, "height": 5}
+KINDS = image_kinds("measurement")
 
 
 def wait_for_measurement(c: ServiceClient, after_seq: int, timeout_s: float = 60) -> dict:

@@ -17,6 +17,11 @@ TIMEOUT_S = DECLARATION["timing"]["timeout_ms"] / 1000
 RETRIES = DECLARATION["timing"]["retries"]
 
 
+def image_kinds(of: str) -> dict[str, int]:
+    """The pictures of a measurement or of a capture, by name (docs/protocol.md, "Image kinds")."""
+    return {k["name"]: k["kind"] for k in DECLARATION["image_kinds"] if k["of"] == of}
+
+
 class ServiceError(Exception):
     """The box or the link failed; the message says it in one sentence, exit_code is documented in the README."""
 
