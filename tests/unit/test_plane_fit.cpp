@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "draws.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -57,7 +59,7 @@ Floor undulating_floor(double dist, double tilt_deg, double roll_deg, double und
 // one's inliers stays near it (a 1.6 m floor read 8 mm high, 1.1 degrees
 // off). The narrowing band takes it onto the whole floor.
 TEST(PlaneFit, AFarUndulatingFloorIsFoundWhole) {
-  for (const std::uint32_t seed : {1u, 2u, 3u}) {
+  for (const std::uint32_t seed : test::draws({1u, 2u, 3u})) {
     const Floor fl = undulating_floor(1.6, 9.7, 3.5, 0.002, seed);
     PlaneFitParams p;
     Plane3 plane;
@@ -136,7 +138,7 @@ TEST(PlaneFit, TheRimOfANearHopperIsFoundWhole) {
   std::vector<Eigen::Vector2i> pix;
   const double bottom = 0.94, depth = 0.134, tilt = 6.0;
   const auto pts = hopper_points(bottom, 0.15, depth, 43.0, tilt, 0.5, 7, pix);
-  for (std::uint32_t seed = 1; seed <= 12; ++seed) {  // the candidates' draw
+  for (const std::uint32_t seed : test::draws({1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 12u})) {  // the candidates' draw
     PlaneFitParams p;
     p.seed = seed;
     Plane3 plane;

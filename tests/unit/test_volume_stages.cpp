@@ -1,6 +1,8 @@
 // The stages of measure_volume on constructed inputs whose answers are known.
 #include <gtest/gtest.h>
 
+#include "draws.hpp"
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -376,8 +378,8 @@ Disparity hopper_disparity(const Rectification& r, double bottom, double depth, 
 // are shallow (their foot spreads along the bottom's edge) or steep.
 TEST(MeasureVolume, AHopperIsReferencedToItsBottomAtEveryWallAngle) {
   const Rectification r = rig(480, 360, 300.0, 0.12);
-  for (const double wall_deg : {30.0, 45.0, 65.0})
-    for (const std::uint32_t seed : {1u, 2u}) {
+  for (const double wall_deg : test::draws({45.0, 30.0, 65.0}))
+    for (const std::uint32_t seed : test::draws({1u, 2u})) {
       const Disparity tare = hopper_disparity(r, 2.0, 0.3, wall_deg, 6.0, 0.04f, seed);
       const Disparity load = hopper_disparity(r, 2.0, 0.3, wall_deg, 6.0, 0.04f, seed + 100);
       const MeasureResult m = measure_volume(r, tare, load, MeasureParams{});
