@@ -23,6 +23,7 @@ add_executable(sw_unit_tests
   unit/test_event_log.cpp
   unit/test_frame.cpp
   unit/test_param_store.cpp
+  unit/test_schema.cpp
   unit/test_protocol_vectors.cpp
 )
 target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings sw_cold)

@@ -25,6 +25,7 @@ add_library(sw_service STATIC
   src/frame.cpp
   src/param_set.cpp
   src/param_store.cpp
+  src/schema.cpp
   src/sha256.cpp
 )
 target_include_directories(sw_service PUBLIC include ${gen})

@@ -4,6 +4,7 @@
 #include <deque>
 
 #include "appliance/capture.hpp"
+#include "appliance/params_apply.hpp"
 #include "sw/hal/lines.hpp"
 
 namespace sw::app {
@@ -50,7 +51,7 @@ TEST(Capture, LedSettleTriggerPulseThenLedOffInThatOrderAndTiming) {
   hal::SimClock clock;
   hal::SimLines lines(clock);
   ScriptedCamera cam(clock);
-  CaptureParams p;
+  CaptureParams p = capture_of(service::ParamSet::defaults());
   CaptureCycle cc(cam, lines, clock, p);
   const CaptureOutcome o = cc.capture();
   ASSERT_EQ(o.fault, CaptureFault::kNone);
@@ -68,7 +69,7 @@ TEST(Capture, SkewedPairsAreDiscardedAndRetriedWithinTheBudget) {
   hal::SimClock clock;
   hal::SimLines lines(clock);
   ScriptedCamera cam(clock);
-  CaptureParams p;
+  CaptureParams p = capture_of(service::ParamSet::defaults());
   cam.script = {{hal::CaptureResult::kOk, 900'000}, {hal::CaptureResult::kOk, 50'000}};
   CaptureCycle cc(cam, lines, clock, p);
   CaptureOutcome o = cc.capture();
@@ -86,7 +87,7 @@ TEST(Capture, TimeoutFrozenDarkAndFailingLinesAreNamed) {
   hal::SimClock clock;
   hal::SimLines lines(clock);
   ScriptedCamera cam(clock);
-  CaptureCycle cc(cam, lines, clock, CaptureParams{});
+  CaptureCycle cc(cam, lines, clock, capture_of(service::ParamSet::defaults()));
   cam.script = {{hal::CaptureResult::kTimeout}};
   EXPECT_EQ(cc.capture().fault, CaptureFault::kTimeout);
   cam.script = {{hal::CaptureResult::kOk, 0, 7}, {hal::CaptureResult::kOk, 0, 7}};
@@ -102,7 +103,7 @@ TEST(Capture, LedDutyCycleIsLimitedByWaiting) {
   hal::SimClock clock;
   hal::SimLines lines(clock);
   ScriptedCamera cam(clock);
-  CaptureParams p;
+  CaptureParams p = capture_of(service::ParamSet::defaults());
   p.settle_ns = 50'000'000;  // 50 ms of light per capture
   p.led_max_duty = 0.1;
   CaptureCycle cc(cam, lines, clock, p);

@@ -62,17 +62,15 @@ def spec():
 
 
 def conf():
+    """The keys whose value on the box differs from the declaration's default
+    (docs/run_config.md); every other key takes its default there."""
     cfg = {"camera": "libcamera:0,1:exposure_us=2000,gain=1.0,width=1456,height=1088", "lines": spec(),
            "calibration": "/var/lib/stereoweigh/calib.yml",
-           "modbus": {"bind": "0.0.0.0", "port": 502,
-                      "rtu": {"device": PINS["uart"]["device"], "baud": 19200, "parity": "E", "stop_bits": 1,
-                              "slave_id": 1, "rs485": True}},
+           "modbus": {"bind": "0.0.0.0", "port": 502, "rtu": {"device": PINS["uart"]["device"], "rs485": True}},
            "schedule": {"period_s": 5.0, "on_gate_closed": True},
-           "capture": {"settle_ms": 5, "pulse_us": 100, "timeout_ms": 1000, "skew_limit_us": 200, "retries": 2,
-                       "led_max_duty": 0.5},
-           "material": 1, "threads": 4, "watchdog": {"stall_s": 20}, "log": {"level": "info"},
+           "threads": 4,  # the Raspberry Pi 4's and 5's cores
            "data_dir": "/var/lib/stereoweigh", "event_log": "/var/lib/stereoweigh-events/events.log",
-           "service": {"device": "/dev/ttyGS0", "baud": 115200}}
+           "service": {"device": "/dev/ttyGS0"}}
     return json.dumps(cfg, indent=1) + "\n"
 
 

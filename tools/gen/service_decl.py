@@ -3,10 +3,12 @@
 
   firmware/service/declarations/param_schema.json  (the parameter-set schema)
   firmware/service/declarations/protocol.json      (the service protocol)
+  firmware/app/declarations/run_config.json        (the run configuration of stereoweighd)
 
   service_decl.py schema|protocol cpp OUT.hpp   (run by the build)
   service_decl.py schema|protocol python OUT.py (host/src/stereoweigh/{param_schema,protocol_decl}.py, committed; checked)
   service_decl.py schema|protocol docs OUT.md   (docs/params.md, docs/protocol.md, committed; checked)
+  service_decl.py config cpp|docs OUT           (run_config_decl.hpp by the build; docs/run_config.md, committed; checked)
 
 The C++ side embeds the declaration and is driven by it at run time (the
 schema validator and the message codec are tables, not hand-written code),
@@ -20,13 +22,18 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DECL = ROOT / "firmware" / "service" / "declarations"
-SOURCES = {"schema": DECL / "param_schema.json", "protocol": DECL / "protocol.json"}
+SOURCES = {"schema": DECL / "param_schema.json", "protocol": DECL / "protocol.json",
+           "config": ROOT / "firmware" / "app" / "declarations" / "run_config.json"}
 PY_NAMES = {"schema": "param_schema", "protocol": "protocol_decl"}
 
 
 def cpp(kind, d):
     rel = SOURCES[kind].relative_to(ROOT)
     text = json.dumps(d, separators=(",", ":"))
+    if kind == "config":
+        return "\n".join(["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "",
+                          "namespace sw::app::decl {", "", f"inline constexpr char kRunConfigJson[] = R\"json({text})json\";",
+                          "", "}  // namespace sw::app::decl", ""])
     lines = ["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "#include <cstdint>", "",
              "namespace sw::service::decl {", ""]
     if kind == "schema":
@@ -40,7 +47,9 @@ def cpp(kind, d):
         lines += [f"  k_{m['name']} = {m['type']}," for m in d["messages"]]
         lines += ["};", "", "enum class Err : std::uint16_t {"]
         lines += [f"  k_{e['name']} = {e['code']}," for e in d["errors"]]
-        lines += ["};"]
+        lines += ["};", "", "enum class ImageKind : std::uint8_t {"]
+        lines += [f"  k_{k['name']} = {k['kind']}," for k in d["image_kinds"]]
+        lines += ["};", f"inline constexpr int kImageKinds = {len(d['image_kinds'])};"]
     lines += ["", "}  // namespace sw::service::decl", ""]
     return "\n".join(lines)
 
@@ -51,12 +60,17 @@ def python(kind, d):
             f"DECLARATION = {pprint.pformat(d, width=110, sort_dicts=False)}\n")
 
 
+def enum_values(f):
+    """An enum's values for a table cell (a bare | would split the cell)."""
+    return ", ".join(f"`{v}`" if v else '`""`' for v in f["values"])
+
+
 def docs_schema(d):
     out = [f"# {d['title']}", "", f"Schema version **{d['schema_version']}**. Generated from "
            f"`{SOURCES['schema'].relative_to(ROOT)}` by `tools/gen/service_decl.py`; do not edit.", "", d["note"], "", "Types: " + d["types"] + ".", "",
            "| key | type | default | range | unit | metrological | meaning |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for f in d["fields"]:
-        rng = "|".join(f["values"]) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")
+        rng = enum_values(f) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")
         out.append(f"| `{f['key']}` | {f['type']} | `{json.dumps(f['default'])}` | {rng} | {f.get('unit', '')} | "
                    f"{'yes' if f['metrological'] else 'no'} | {f['desc']} |")
     return "\n".join(out) + "\n"
@@ -77,8 +91,26 @@ def docs_protocol(d):
     def fl(fields):
         return ", ".join(f"{x['name']}:{x['t']}" for x in fields) or "-"
     out += [f"| {m['type']} | `{m['name']}` | {fl(m['request'])} | {fl(m['response'])} | {m['desc']} |" for m in d["messages"]]
+    out += ["", "## Image kinds", "", "The `kind` of message `image`: 8-bit gray pictures of the last measurement, or of the "
+            "last `capture`.", "", "| kind | name | of | picture |", "| --- | --- | --- | --- |"]
+    out += [f"| {k['kind']} | `{k['name']}` | {k['of']} | {k['desc']} |" for k in d["image_kinds"]]
     out += ["", "## Error codes", "", "| code | name | meaning |", "| --- | --- | --- |"]
     out += [f"| {e['code']} | `{e['name']}` | {e['desc']} |" for e in d["errors"]]
+    return "\n".join(out) + "\n"
+
+
+def docs_config(d):
+    params = {f["key"]: f for f in json.loads(SOURCES["schema"].read_text())["fields"]}
+    out = [f"# {d['title']}", "", f"Generated from `{SOURCES['config'].relative_to(ROOT)}` by "
+           "`tools/gen/service_decl.py`; do not edit.", "", d["note"], "", "Types: " + d["types"] + ".", "",
+           "| key | type | default | range | unit | parameter | adjusted | meaning |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for f in d["fields"]:
+        f = {**params[f["param"]], **f} if "param" in f else f
+        rng = enum_values(f) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")
+        default = "required" if f.get("required") else f"`{json.dumps(f['default'])}`"
+        out.append(f"| `{f['key']}` | {f['type']} | {default} | {rng} | {f.get('unit', '')} | "
+                   f"{'`' + f['param'] + '`' if 'param' in f else ''} | {f.get('adjust', '')} | {f['desc']} |")
     return "\n".join(out) + "\n"
 
 
@@ -90,7 +122,7 @@ def main():
     elif what == "python":
         text = python(kind, d)
     else:
-        text = docs_schema(d) if kind == "schema" else docs_protocol(d)
+        text = {"schema": docs_schema, "protocol": docs_protocol, "config": docs_config}[kind](d)
     dest.parent.mkdir(parents=True, exist_ok=True)
     if not dest.exists() or dest.read_text() != text:
         dest.write_text(text)

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   sw::app::add_disparity_command(app, exit_code);
   sw::app::add_measure_command(app, exit_code);
   sw::app::add_run_command(app, exit_code);
+  sw::app::add_check_config_command(app, exit_code);
   sw::app::add_params_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   if (version || app.get_subcommands().empty()) {

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 
@@ -16,6 +17,13 @@ namespace {
 const std::map<int, speed_t> kBauds = {{1200, B1200},     {2400, B2400},     {4800, B4800},   {9600, B9600},
                                        {19200, B19200},   {38400, B38400},   {57600, B57600}, {115200, B115200},
                                        {230400, B230400}, {460800, B460800}, {921600, B921600}};
+}
+
+int nearest_baud(int baud) {
+  int best = kBauds.begin()->first;
+  for (const auto& [rate, constant] : kBauds)
+    if (std::abs(rate - baud) < std::abs(best - baud)) best = rate;
+  return best;
 }
 
 SerialPort::~SerialPort() { close(); }

@@ -1,6 +1,5 @@
 #include "sw/service/param_set.hpp"
 
-#include "param_schema_decl.hpp"
 #include "sw/service/container.hpp"
 #include "sw/service/error.hpp"
 
@@ -8,86 +7,7 @@ namespace sw::service {
 namespace {
 using json = nlohmann::json;
 
-// "f64[9]" -> 9; 0 for a scalar type.
-std::size_t array_len(const std::string& type) {
-  const auto b = type.find('[');
-  return b == std::string::npos ? 0 : std::stoul(type.substr(b + 1));
-}
-bool is_number(const json& v) { return v.is_number() && !v.is_boolean(); }
-
 }  // namespace
-
-Schema::Schema() {
-  const json d = json::parse(decl::kSchemaJson);
-  version_ = d.at("schema_version").get<int>();
-  for (const auto& f : d.at("fields")) {
-    FieldDecl fd;
-    fd.key = f.at("key");
-    fd.type = f.at("type");
-    fd.def = f.at("default");
-    fd.metrological = f.at("metrological");
-    fd.unit = f.value("unit", "");
-    fd.desc = f.value("desc", "");
-    if (f.contains("min")) {
-      fd.has_range = true;
-      fd.min = f.at("min");
-      fd.max = f.at("max");
-    }
-    if (f.contains("values")) fd.values = f.at("values").get<std::vector<std::string>>();
-    fields_.push_back(std::move(fd));
-  }
-}
-
-const Schema& Schema::get() {
-  static const Schema s;
-  return s;
-}
-
-const FieldDecl* Schema::find(const std::string& key) const {
-  for (const auto& f : fields_)
-    if (f.key == key) return &f;
-  return nullptr;
-}
-
-void Schema::check(const std::string& key, const json& v) const {
-  const FieldDecl* f = find(key);
-  if (!f) throw ServiceError(Err::k_not_found, "unknown setting '" + key + "'");
-  auto bad = [&](const std::string& want) { throw ServiceError(Err::k_bad_request, key + ": expected " + want + ", got " + v.dump()); };
-  const std::size_t n = array_len(f->type);
-  if (n) {
-    if (!v.is_array() || v.size() != n) bad(std::to_string(n) + " numbers");
-    for (const auto& x : v) {
-      if (!is_number(x) || !std::isfinite(x.get<double>())) bad("finite numbers");
-      if (f->has_range && (x.get<double>() < f->min || x.get<double>() > f->max))
-        throw ServiceError(Err::k_out_of_range, key + ": " + v.dump() + " has a value outside " + json(f->min).dump() +
-                                                    " .. " + json(f->max).dump());
-    }
-    return;
-  }
-  if (f->type == "sha256") {
-    const bool ok = v.is_string() && (v.get<std::string>().empty() ||
-                                      (v.get<std::string>().size() == 64 &&
-                                       v.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos));
-    if (!ok) bad("64 lower-case hex digits or \"\"");
-  } else if (f->type == "bool") {
-    if (!v.is_boolean()) bad("true or false");
-  } else if (f->type == "enum") {
-    if (!v.is_string()) bad("one of the listed values");
-    for (const auto& e : f->values)
-      if (e == v.get<std::string>()) return;
-    throw ServiceError(Err::k_out_of_range, key + ": '" + v.get<std::string>() + "' is not one of its values");
-  } else if (f->type == "int" || f->type == "f64") {
-    if (!is_number(v)) bad("a number");
-    if (f->type == "int" && !v.is_number_integer()) bad("an integer");
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) bad("a finite number");
-    if (f->has_range && (x < f->min || x > f->max))
-      throw ServiceError(Err::k_out_of_range, key + ": " + v.dump() + " outside " + json(f->min).dump() + " .. " +
-                                                  json(f->max).dump());
-  } else {
-    bad("a value of type " + f->type);
-  }
-}
 
 ParamSet ParamSet::defaults() {
   ParamSet p;

@@ -2,7 +2,9 @@
 // One capture: LED on, settle, one trigger pulse to both sensors, two
 // frames, LED off; the timestamp skew is measured, a pair over the limit is
 // discarded and retried within a bounded budget; the LED's duty cycle is
-// limited for heat. All times come from the configuration.
+// limited for heat. The times come from the parameter set in force
+// (capture_of in params_apply.hpp; their defaults and ranges are the
+// schema's, declarations/param_schema.json "capture.*").
 #include <cstdint>
 
 #include "sw/hal/camera.hpp"
@@ -12,12 +14,13 @@
 namespace sw::app {
 
 struct CaptureParams {
-  std::int64_t settle_ns = 5'000'000;        // LED on to trigger: the light settles
-  std::int64_t pulse_ns = 100'000;           // trigger pulse; the IMX296 exposes for its low time + 14.26 us
-  std::int64_t timeout_ns = 1'000'000'000;   // frames must arrive within this after the pulse
-  std::int64_t skew_limit_ns = 200'000;      // the two sensor timestamps may differ by this much
-  int retries = 2;                           // extra pairs tried when the skew is over the limit
-  double led_max_duty = 0.5;                 // LED on-time / wall time over the duty window
+  std::int64_t settle_ns = 0;       // LED on to trigger: the light settles
+  std::int64_t pulse_ns = 0;        // trigger pulse; the IMX296 exposes for its low time + 14.26 us
+  std::int64_t timeout_ns = 0;      // frames must arrive within this after the pulse
+  std::int64_t skew_limit_ns = 0;   // the two sensor timestamps may differ by this much
+  int retries = 0;                  // extra pairs tried when the skew is over the limit
+  double led_max_duty = 0;          // LED on-time / wall time over the duty window
+  // Not settings: what the cycle itself holds to.
   std::int64_t duty_window_ns = 10'000'000'000;
   int dark_mean = 12;                        // a frame darker than this (mean, 0..255) is refused
 };

@@ -1,13 +1,13 @@
 #pragma once
-// The configuration of `stereoweighd run` (README, "Configuration"): read
-// and checked at start, before anything touches hardware; unknown keys and
-// values out of range are refused with the key named.
+// The configuration of `stereoweighd run` (docs/run_config.md): one declared
+// schema (declarations/run_config.json) checked by the parameter sets'
+// validator, at start, before anything touches hardware.
 #include <nlohmann/json.hpp>
 
 #include <map>
 #include <string>
+#include <vector>
 
-#include "appliance/capture.hpp"
 #include "modbus/modbus_server.hpp"
 #include "sw/hal/serial_port.hpp"
 #include "sw/service/param_set.hpp"
@@ -23,30 +23,39 @@ inline constexpr int kExitService = 24;   // the service port could not be opene
 inline constexpr int kExitReboot = 75;    // asked to restart over the service port (systemd restarts it)
 
 struct Config {
-  std::string camera = "replay:", lines = "sim", calibration, tare_left, tare_right;
-  std::string bind = "127.0.0.1";
-  int port = 1502;
+  std::string camera, lines, calibration, tare_left, tare_right;  // tare empty: none at start
+  std::string bind;
+  int port = 0;
   ModbusServer::Rtu rtu;  // device empty: no RTU
-  double period_s = 0;  // 0: on command only
-  bool on_gate_closed = false;  // measure when the hopper gate input closes
-  CaptureParams capture;
-  int material = 1;
-  int threads = 2;
-  double stall_s = 20;
-  std::string log_level = "info";
+  int threads = 1;
+  double stall_s = 0;
+  std::string log_level;
   std::map<std::string, std::string> module_levels;  // e.g. {"modbus": "debug"}
   std::string data_dir, event_log;
-  std::string service_device;
+  std::string service_device;  // empty: no service port
   hal::SerialSettings service_serial;
   std::string seal_key_sha256;
-  nlohmann::json raw;  // the file, for the factory parameter set
+  nlohmann::json seeds = nlohmann::json::object();  // parameter-set key -> value, for the first set
 };
 
-// Throws core::Error (kIo, kFormat, kInvalidArgument) naming the key.
-[[nodiscard]] Config load_config(const std::string& path);
+struct CheckedConfig {
+  service::Validity status = service::Validity::kInvalid;
+  Config config;                   // as it will be used, unless refused
+  std::vector<std::string> notes;  // what was adjusted, or every reason for refusing
+  nlohmann::json values;           // every key as it will be used (dotted), unless refused
+};
+
+// The file checked against the declaration. Throws core::Error(kIo) when it
+// cannot be read and kFormat when it is not JSON; a bad key or value is a
+// refusal in the result, not an exception.
+[[nodiscard]] CheckedConfig check_config(const std::string& path);
+
+// check_config, with a refusal thrown as core::Error(kInvalidArgument)
+// naming every key at fault.
+[[nodiscard]] CheckedConfig load_config(const std::string& path);
 
 // The first parameter set of a box: the configuration's calibration and
-// settings, defaults for the rest. Used once, when the store is empty.
+// seeded settings, defaults for the rest. Used once, when the store is empty.
 [[nodiscard]] service::ParamSet factory_set(const Config& c);
 
 }  // namespace sw::app

@@ -16,6 +16,9 @@ struct SerialSettings {
   bool rs485 = false;
 };
 
+// The rate nearest to `baud` that open() can set (termios' standard rates).
+[[nodiscard]] int nearest_baud(int baud);
+
 class SerialPort {
  public:
   SerialPort() = default;

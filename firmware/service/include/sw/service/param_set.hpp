@@ -7,33 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "sw/service/schema.hpp"
 #include "sw/service/sha256.hpp"
 
 namespace sw::service {
-
-struct FieldDecl {
-  std::string key, type, unit, desc;
-  nlohmann::json def;
-  bool has_range = false;
-  double min = 0, max = 0;
-  std::vector<std::string> values;  // enum
-  bool metrological = false;
-};
-
-class Schema {
- public:
-  static const Schema& get();
-  [[nodiscard]] int version() const { return version_; }
-  [[nodiscard]] const std::vector<FieldDecl>& fields() const { return fields_; }
-  [[nodiscard]] const FieldDecl* find(const std::string& key) const;
-  // Throws ServiceError(not_found | bad_request | out_of_range) naming the key.
-  void check(const std::string& key, const nlohmann::json& v) const;
-
- private:
-  Schema();
-  int version_ = 0;
-  std::vector<FieldDecl> fields_;
-};
 
 class ParamSet {
  public:
