@@ -12,9 +12,13 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..errors import ExitCode, StereoweighError
 
-class BoardError(ValueError):
-    pass
+
+class BoardError(StereoweighError, ValueError):
+    """A board spec that cannot be parsed."""
+
+    default_exit = ExitCode.USAGE
 
 
 @dataclass

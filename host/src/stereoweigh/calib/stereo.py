@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from ..errors import ExitCode, StereoweighError
 from .boards import Board, Detection
 
 MIN_VIEWS = 6
@@ -44,8 +45,10 @@ OUTLIER_FLOOR_PX = 1.0
 CRIT = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 200, 1e-10)
 
 
-class CalibrationError(Exception):
-    pass
+class CalibrationError(StereoweighError):
+    """Too few usable views to calibrate; the message gives each rejection."""
+
+    default_exit = ExitCode.CALIBRATION
 
 
 @dataclass

@@ -1,5 +1,6 @@
-"""Commissioning and service operations over the service port: tare,
-field check, snapshot, self-test, status. Plain functions; the CLI prints."""
+"""Commissioning and service operations over the service port: settings,
+seal, tare, field check, snapshot, self-test, status. Plain functions; the
+CLI prints."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import time
 import cv2
 import numpy as np
 
+from ..errors import ExitCode
 from ..transport.service import ServiceClient, ServiceError, image_kinds
 
 KINDS = image_kinds("measurement")
@@ -22,7 +24,7 @@ def wait_for_measurement(c: ServiceClient, after_seq: int, timeout_s: float = 60
         if r["seq"] > after_seq:
             return r
         time.sleep(0.2)
-    raise ServiceError(f"no new measurement within {timeout_s:.0f} s: see diag status for the fault", exit_code=3)
+    raise ServiceError(f"no new measurement within {timeout_s:.0f} s: see diag status for the fault", exit_code=ExitCode.NO_ANSWER)
 
 
 def download_image(c: ServiceClient, kind: int) -> tuple[bytes, int]:
@@ -39,7 +41,7 @@ def download_image(c: ServiceClient, kind: int) -> tuple[bytes, int]:
 def _decode(png: bytes) -> np.ndarray:
     img = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
     if img is None:
-        raise ServiceError("the box sent an image that is not a PNG", exit_code=6)
+        raise ServiceError("the box sent an image that is not a PNG", exit_code=ExitCode.DAMAGED)
     return img
 
 
@@ -63,7 +65,7 @@ def snapshot(c: ServiceClient, out: pathlib.Path, trigger: bool = False) -> dict
         imgs[name] = _decode(png)
         seqs.add(seq)
     if len(seqs) != 1:
-        raise ServiceError("a new measurement arrived during the snapshot: run it again", exit_code=5)
+        raise ServiceError("a new measurement arrived during the snapshot: run it again", exit_code=ExitCode.REFUSED)
     files = {}
 
     def save(name, img):
@@ -92,3 +94,42 @@ def tare(c: ServiceClient, count: int) -> dict:
 
 def check(c: ServiceClient, diameter_m: float) -> dict:
     return c.call("check_sphere", diameter_m=diameter_m, timeout_s=65.0, retries=1)
+
+
+def get_setting(c: ServiceClient, key: str) -> str:
+    """One setting of the set in force, as JSON text."""
+    return c.call("get_setting", key=key)["value"]
+
+
+def set_setting(c: ServiceClient, key: str, value: str) -> str:
+    """Change one setting (value as JSON text): a new set on trial; returns its id."""
+    return c.call("set_setting", key=key, value=value, timeout_s=3.0)["set_id"]
+
+
+def seal(c: ServiceClient) -> None:
+    c.call("seal")
+
+
+def unseal(c: ServiceClient, key: str) -> None:
+    c.call("unseal", key=key)
+
+
+def confirm(c: ServiceClient) -> str:
+    """Confirm the set on trial; returns its id."""
+    return c.call("confirm", timeout_s=3.0)["set_id"]
+
+
+def rollback(c: ServiceClient) -> str:
+    """Back to the previous set; returns the id of the set now in force."""
+    return c.call("rollback", timeout_s=3.0)["set_id"]
+
+
+def status(c: ServiceClient, trigger: bool = False) -> tuple[dict, dict]:
+    """The box's identity and its last result (after a new measurement if `trigger`)."""
+    from .flash import identify
+
+    if trigger:
+        seq = c.call("last_result")["seq"]
+        c.call("trigger")
+        wait_for_measurement(c, seq)
+    return identify(c), c.call("last_result")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 from .. import modbus_map as mm
+from ..errors import ExitCode
 from ..transport.modbus import BoxError, ModbusBox, Snapshot
 
 # A measurement takes well under a second on the box; allow for a slow
@@ -29,4 +30,4 @@ def trigger_and_wait(box: ModbusBox, timeout_s: float = TRIGGER_WAIT_S) -> Snaps
         faults = [s.values[k] for k in s.values if k.startswith("count_")]
         if faults != [before.values[k] for k in before.values if k.startswith("count_")]:
             return s
-    raise BoxError(f"the box did not finish a measurement within {timeout_s:.0f} s", exit_code=6)
+    raise BoxError(f"the box did not finish a measurement within {timeout_s:.0f} s", exit_code=ExitCode.NO_ANSWER)

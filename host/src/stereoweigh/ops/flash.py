@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 
+from ..errors import ExitCode
 from ..transport import frames as fr
 from ..transport.service import ServiceClient, ServiceError
 
@@ -70,7 +71,7 @@ def flash(c: ServiceClient, data: bytes, progress=None) -> FlashReport:
             progress(offset, len(data))
     v = c.call("upload_verify", retries=PIECE_RETRIES, timeout_s=COMMIT_TIMEOUT_S)
     if v["sha256"] != sha:
-        raise ServiceError("the box holds an image with a different SHA-256: flash again", exit_code=6)
+        raise ServiceError("the box holds an image with a different SHA-256: flash again", exit_code=ExitCode.DAMAGED)
     c.call("commit", retries=PIECE_RETRIES, timeout_s=COMMIT_TIMEOUT_S)
     rep.after = identify(c)
     rep.retries = c.retried

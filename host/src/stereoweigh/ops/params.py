@@ -6,13 +6,10 @@ import hashlib
 import json
 import pathlib
 
+from ..errors import ExitCode
 from ..params import container
 from ..params.container import SetError
 from ..params.paramset import FIELDS, SCHEMA_VERSION, ParamSet, build as build_set
-
-# Exit codes of `params verify` (README, "Exit codes").
-EXIT_DAMAGED = 6
-EXIT_NEWER_SCHEMA = 7
 
 
 def _flatten(d: dict, prefix: str = "") -> dict:
@@ -50,21 +47,21 @@ def read(path: pathlib.Path) -> ParamSet:
     return ParamSet.from_bytes(b)
 
 
-def verify(path: pathlib.Path) -> tuple[int, str]:
+def verify(path: pathlib.Path) -> tuple[ExitCode, str]:
     """(exit code, one sentence): 0 only for an intact set of a schema this tool knows."""
     try:
         b = path.read_bytes()
     except OSError as e:
-        return EXIT_DAMAGED, f"cannot read {path}: {e.strerror}"
+        return ExitCode.DAMAGED, f"cannot read {path}: {e.strerror}"
     try:
         c = container.decode(b)
         if c.schema_version > SCHEMA_VERSION:
-            return EXIT_NEWER_SCHEMA, (f"{path}: schema version {c.schema_version} is newer than this tool's "
+            return ExitCode.NEWER_SCHEMA, (f"{path}: schema version {c.schema_version} is newer than this tool's "
                                        f"{SCHEMA_VERSION}: update the host tools")
         p = ParamSet.from_bytes(b)
     except SetError as e:
-        return EXIT_DAMAGED, f"{path}: {e}"
-    return 0, (f"{path}: intact parameter set {p.id!r}, schema {SCHEMA_VERSION}, "
+        return ExitCode.DAMAGED, f"{path}: {e}"
+    return ExitCode.DONE, (f"{path}: intact parameter set {p.id!r}, schema {SCHEMA_VERSION}, "
                f"sha256 {hashlib.sha256(b).hexdigest()}")
 
 

@@ -11,13 +11,17 @@ import hashlib
 import struct
 from dataclasses import dataclass
 
+from ..errors import ExitCode, StereoweighError
+
 HEADER = 92
 ID_BYTES = 48
 CONTAINER_VERSION = 1
 
 
-class SetError(Exception):
+class SetError(StereoweighError):
     """A parameter set that cannot be used; the message says why in one sentence."""
+
+    default_exit = ExitCode.DAMAGED
 
 
 @dataclass

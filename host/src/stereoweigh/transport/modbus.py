@@ -13,6 +13,7 @@ import logging
 from pymodbus.client import ModbusTcpClient
 
 from .. import modbus_map as mm
+from ..errors import ExitCode, StereoweighError
 
 # A box answers a request within milliseconds; a measurement in progress
 # does not delay reads (they are served from the last result).
@@ -22,12 +23,10 @@ TIMEOUT_S = 2.0
 logging.getLogger("pymodbus").setLevel(logging.CRITICAL)
 
 
-class BoxError(Exception):
-    """A box could not be reached or refused a request: the message says which, in one sentence."""
+class BoxError(StereoweighError):
+    """A box could not be reached over Modbus or refused a request: the message says which, in one sentence."""
 
-    def __init__(self, message: str, exit_code: int = 3):
-        super().__init__(message)
-        self.exit_code = exit_code
+    default_exit = ExitCode.NO_ANSWER
 
 
 @dataclass
@@ -65,7 +64,7 @@ class ModbusBox:
     def __enter__(self):
         if not self.client.connect():
             raise BoxError(f"no Modbus server answers at {self.host}:{self.port} (is the box on, the port right, "
-                           "the cable in?)", exit_code=3)
+                           "the cable in?)", exit_code=ExitCode.NO_ANSWER)
         return self
 
     def __exit__(self, *exc):
@@ -74,14 +73,14 @@ class ModbusBox:
     def read(self) -> Snapshot:
         r = self.client.read_input_registers(0, count=mm.INPUT_REGISTERS, slave=self.unit)
         if r.isError():
-            raise BoxError(f"the box refused to read its registers: {r}", exit_code=4)
+            raise BoxError(f"the box refused to read its registers: {r}", exit_code=ExitCode.REFUSED)
         vals = decode(r.registers)
         if abs(vals["test_float"] - mm.TEST_FLOAT) > 1e-3:
-            raise BoxError(f"this is not a stereoweigh register map (test float reads {vals['test_float']})", exit_code=5)
+            raise BoxError(f"this is not a stereoweigh register map (test float reads {vals['test_float']})", exit_code=ExitCode.WRONG_DEVICE)
         return Snapshot(vals, list(r.registers))
 
     def write(self, name: str, value: int) -> None:
         addr = mm.HOLDING[name][0]
         r = self.client.write_register(addr, value, slave=self.unit)
         if r.isError():
-            raise BoxError(f"the box refused {name} = {value}: {r}", exit_code=4)
+            raise BoxError(f"the box refused {name} = {value}: {r}", exit_code=ExitCode.REFUSED)

@@ -10,6 +10,7 @@ import time
 
 import serial
 
+from ..errors import ExitCode, StereoweighError
 from ..protocol_decl import DECLARATION
 from . import frames as fr
 
@@ -22,13 +23,14 @@ def image_kinds(of: str) -> dict[str, int]:
     return {k["name"]: k["kind"] for k in DECLARATION["image_kinds"] if k["of"] == of}
 
 
-class ServiceError(Exception):
-    """The box or the link failed; the message says it in one sentence, exit_code is documented in the README."""
+class ServiceError(StereoweighError):
+    """The box or the link failed; `code` is the protocol's error code, 0 for a link failure."""
 
-    def __init__(self, message: str, exit_code: int = 3, code: int = 0):
-        super().__init__(message)
-        self.exit_code = exit_code
-        self.code = code  # the protocol's error code, 0 for a link failure
+    default_exit = ExitCode.NO_ANSWER
+
+    def __init__(self, message: str, exit_code: ExitCode | None = None, code: int = 0):
+        super().__init__(message, exit_code)
+        self.code = code
 
 
 class ServiceClient:
@@ -37,7 +39,7 @@ class ServiceClient:
             self.ser = serial.Serial(port, baud, timeout=0.02)
         except (serial.SerialException, OSError) as e:
             raise ServiceError(f"cannot open {port}: {e}. Is the USB-serial cable plugged in and its driver "
-                               f"loaded (ls /dev/ttyUSB* /dev/ttyACM*)?", exit_code=4) from None
+                               f"loaded (ls /dev/ttyUSB* /dev/ttyACM*)?", exit_code=ExitCode.PORT) from None
         self.port, self.timeout_s, self.retries = port, timeout_s, retries
         self.reader = fr.FrameReader()
         self.next_id = int(time.time() * 1000) & 0xFFFF
@@ -69,14 +71,14 @@ class ServiceClient:
                 self.ser.flush()
             except (serial.SerialException, OSError) as e:
                 raise ServiceError(f"writing to {self.port} failed: {e}. Check the cable and its driver.",
-                                   exit_code=4) from None
+                                   exit_code=ExitCode.PORT) from None
             deadline = time.monotonic() + timeout_s
             while time.monotonic() < deadline:
                 try:
                     data = self.ser.read(4096)
                 except (serial.SerialException, OSError) as e:
                     raise ServiceError(f"reading from {self.port} failed: {e}. Check the cable and its driver.",
-                                       exit_code=4) from None
+                                       exit_code=ExitCode.PORT) from None
                 heard += len(data)
                 for f in self.reader.feed(data):
                     frames_seen += 1
@@ -88,7 +90,7 @@ class ServiceClient:
                     if f.flags & fr.F_ERROR:
                         e = fr.decode_fields(fr.MESSAGES["error"]["response"], f.payload)
                         name_ = fr.ERRORS.get(e["code"], {}).get("name", str(e["code"]))
-                        raise ServiceError(f"the box refused {name}: {e['message']} ({name_})", exit_code=5,
+                        raise ServiceError(f"the box refused {name}: {e['message']} ({name_})", exit_code=ExitCode.REFUSED,
                                            code=e["code"])
                     if f.type != m["type"]:
                         continue
@@ -99,7 +101,7 @@ class ServiceClient:
         if heard and not frames_seen:
             raise ServiceError(f"something answers on {self.port} ({heard} bytes) but not in the stereoweigh "
                                "service protocol: is this the box's service port (not its Modbus RTU port or "
-                               "another device), and the baud rate right?", exit_code=9)
+                               "another device), and the baud rate right?", exit_code=ExitCode.WRONG_DEVICE)
         raise ServiceError(f"no answer from the box on {self.port} to {name} after {retries + 1} tries "
                            f"({timeout_s:.2f} s each): is it powered, is this its service port, is the "
-                           f"cable a data cable?", exit_code=3)
+                           f"cable a data cable?", exit_code=ExitCode.NO_ANSWER)
