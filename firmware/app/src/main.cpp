@@ -9,6 +9,7 @@
 #include "cli/params_cmd.hpp"
 #include "cli/run_cmd.hpp"
 #include "cli/version_cmd.hpp"
+#include "exit_codes.hpp"
 
 int main(int argc, char** argv) {
   // The measuring cycle frees and reallocates the same large buffers every
@@ -32,7 +33,15 @@ int main(int argc, char** argv) {
   sw::app::add_run_command(app, exit_code);
   sw::app::add_check_config_command(app, exit_code);
   sw::app::add_params_command(app, exit_code);
-  CLI11_PARSE(app, argc, argv);
+  app.add_subcommand("exit-codes", "the exit codes of every command, as a Markdown table")->callback([] {
+    sw::app::print_exit_codes(std::cout);
+  });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int printed = app.exit(e);  // the message (or the help, which is 0)
+    return printed == 0 ? sw::app::kExitDone : sw::app::kExitUsage;
+  }
   if (version || app.get_subcommands().empty()) {
     sw::app::print_version(std::cout);
     return 0;

@@ -3,7 +3,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/service/sha256.hpp"
 

@@ -10,12 +10,13 @@
 #include <iostream>
 #include <memory>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "cli/png_out.hpp"
 #include "appliance/thread_pool.hpp"
+#include "cli/report_errors.hpp"
 
 namespace sw::app {
 namespace {
@@ -56,7 +57,7 @@ core::MatcherParams matcher_params(const Options& o) {
   if (o.fill_max_area >= 0) p.fill_max_area = o.fill_max_area;
   if (o.p2_gradient > 0) p.sgm.p2_gradient = o.p2_gradient;
   if (o.no_adaptive_p2) p.sgm.adaptive_p2 = false;
-  if (o.wide_paths) p.sgm.narrow_paths = false;
+  if (o.wide_paths) p.sgm.byte_paths = false;
   p.sgm.fit = o.fit == "parabola" ? core::SubpixelFit::kParabola
               : o.fit == "none"   ? core::SubpixelFit::kNone
                                   : core::SubpixelFit::kSymmetricV;
@@ -155,17 +156,7 @@ void add_disparity_command(CLI::App& app, int& exit_code) {
   c->add_option("--repeat", o->repeat, "match the pair N times in this process (timing)")->check(CLI::Range(1, 1000));
   c->add_option("--fit", o->fit, "sub-pixel fit on the aggregated costs (before refinement)")
       ->check(CLI::IsMember({"v", "parabola", "none"}));
-  c->callback([o, &exit_code] {
-    try {
-      exit_code = run(*o);
-    } catch (const core::Error& e) {
-      std::fprintf(stderr, "stereoweighd disparity: %s\n", e.what());
-      exit_code = static_cast<int>(e.code());
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "stereoweighd disparity: %s\n", e.what());
-      exit_code = static_cast<int>(core::ErrorCode::kInvalidArgument);
-    }
-  });
+  c->callback([o, &exit_code] { exit_code = report_errors("disparity", [&] { return run(*o); }); });
 }
 
 }  // namespace sw::app

@@ -9,6 +9,7 @@
 #include "sw/service/files.hpp"
 #include "sw/service/error.hpp"
 #include "sw/service/param_set.hpp"
+#include "exit_codes.hpp"
 
 namespace sw::app {
 
@@ -22,7 +23,7 @@ void add_params_command(CLI::App& app, int& exit_code) {
     const std::optional<std::string> bytes = service::read_file(*path);
     if (!bytes) {
       std::cerr << "stereoweighd: cannot read " << *path << "\n";
-      exit_code = 6;
+      exit_code = kExitDamagedSet;
       return;
     }
     try {
@@ -30,10 +31,10 @@ void add_params_command(CLI::App& app, int& exit_code) {
       nlohmann::json out = {{"id", set.id}, {"sha256", service::hex(set.sha256)},
                             {"schema_version", service::Schema::get().version()}, {"settings", set.settings()}};
       std::cout << out.dump() << "\n";
-      exit_code = 0;
+      exit_code = kExitDone;
     } catch (const service::ServiceError& e) {
       std::cerr << "stereoweighd: " << *path << ": " << e.what() << "\n";
-      exit_code = 6;
+      exit_code = kExitDamagedSet;
     }
   });
 }

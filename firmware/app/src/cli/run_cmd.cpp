@@ -12,7 +12,8 @@
 #include "appliance/appliance.hpp"
 #include "appliance/logging.hpp"
 #include "appliance/run_config.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
+#include "exit_codes.hpp"
 
 namespace sw::app {
 
@@ -68,7 +69,7 @@ void add_check_config_command(CLI::App& app, int& exit_code) {
         std::cout << o->path << ": " << verdict << "\n";
         for (const auto& n : r.notes) std::cout << "  " << n << "\n";
       }
-      exit_code = r.status == service::Validity::kInvalid ? kExitConfig : 0;
+      exit_code = r.status == service::Validity::kInvalid ? kExitConfig : kExitDone;
     } catch (const core::Error& e) {
       std::cerr << "check-config: " << e.what() << "\n";
       exit_code = kExitConfig;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <utility>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 namespace {

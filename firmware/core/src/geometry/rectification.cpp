@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 namespace {

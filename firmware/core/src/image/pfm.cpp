@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <vector>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 namespace {

@@ -3,7 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 

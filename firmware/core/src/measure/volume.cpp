@@ -11,7 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "stereo/pyramid_rows.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/stereo/postprocess.hpp"
 #include "sw/core/stereo/refine.hpp"
 

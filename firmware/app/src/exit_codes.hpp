@@ -1,0 +1,50 @@
+#pragma once
+// The exit codes of stereoweighd, every command's: one table, printed by
+// `stereoweighd exit-codes` as the README's table (a test compares them).
+#include <ostream>
+
+#include "sw/core/error.hpp"
+
+namespace sw::app {
+
+inline constexpr int kExitDone = 0;
+inline constexpr int kExitUsage = 2;       // a command line that does not parse
+inline constexpr int kExitDamagedSet = 6;   // params verify: the file is no intact parameter set
+inline constexpr int kExitConfig = 20;      // run: the configuration is invalid
+inline constexpr int kExitHardware = 21;    // run: a backend could not be opened
+inline constexpr int kExitModbus = 22;      // run: the Modbus port could not be opened
+inline constexpr int kExitStore = 23;       // run: the data directory (parameter store, event log) cannot be used
+inline constexpr int kExitService = 24;     // run: the service port could not be opened
+inline constexpr int kExitReboot = 75;      // run: asked to restart over the service port (systemd restarts it)
+
+// The offline commands (disparity, measure) exit with core's error code.
+constexpr int exit_code_of(core::ErrorCode e) { return static_cast<int>(e); }
+
+struct ExitCodeDoc {
+  int code;
+  const char* meaning;
+};
+
+inline constexpr ExitCodeDoc kExitCodes[] = {
+    {kExitDone, "done"},
+    {kExitUsage, "usage: an unknown command or option, or an option's value refused (the message says which)"},
+    {kExitDamagedSet, "`params verify`: the file is not an intact parameter set of a schema this firmware knows"},
+    {exit_code_of(core::ErrorCode::kIo), "`disparity`, `measure`: a file missing, unreadable or unwritable"},
+    {exit_code_of(core::ErrorCode::kFormat), "`disparity`, `measure`: a file present but not in its format"},
+    {exit_code_of(core::ErrorCode::kSizeMismatch), "`disparity`, `measure`: images or calibration of sizes that do not fit"},
+    {exit_code_of(core::ErrorCode::kInvalidArgument), "`disparity`, `measure`: an option outside its range"},
+    {exit_code_of(core::ErrorCode::kNoTexture), "`disparity`, `measure`: too little valid disparity to stand behind a result"},
+    {kExitConfig, "`run`, `check-config`: the configuration is refused (every key at fault is named)"},
+    {kExitHardware, "`run`: a backend (camera, lines) could not be opened"},
+    {kExitModbus, "`run`: the Modbus port could not be opened"},
+    {kExitStore, "`run`: the data directory (parameter store, event log) cannot be used"},
+    {kExitService, "`run`: the service port could not be opened"},
+    {kExitReboot, "`run`: a restart was asked for over the service port (systemd's `Restart=on-failure` starts it again)"},
+};
+
+inline void print_exit_codes(std::ostream& out) {
+  out << "| code | meaning |\n| --- | --- |\n";
+  for (const auto& e : kExitCodes) out << "| " << e.code << " | " << e.meaning << " |\n";
+}
+
+}  // namespace sw::app
