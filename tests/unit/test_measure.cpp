@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/measure/materials.hpp"
 #include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
@@ -13,17 +13,18 @@
 namespace sw::core {
 namespace {
 
-TEST(Materials, DefaultsExistWithSourcesAndUnknownNamesAreRefused) {
+// The Modbus material register's order: 0 coarse, 1 medium, 2 fine.
+TEST(Materials, TheThreeClassesAreKnownInRegisterOrderAndUnknownNamesAreRefused) {
   ASSERT_EQ(default_materials().size(), 3u);
-  for (const auto& m : default_materials()) {
-    EXPECT_GT(m.density_kg_m3, 1000.0);
-    EXPECT_FALSE(m.source.empty());
-  }
+  EXPECT_EQ(default_materials()[0].name, "coarse");
+  EXPECT_EQ(default_materials()[2].name, "fine");
+  EXPECT_EQ(find_material("medium").name, "medium");
   EXPECT_THROW((void)find_material("unobtainium"), Error);
 }
 
 TEST(Materials, MassIsVolumeTimesDensityWithoutCorrection) {
-  const Material m = find_material("coarse");
+  Material m = find_material("coarse");
+  m.density_kg_m3 = 1537.5;
   EXPECT_DOUBLE_EQ(mass_of(0.25, m, nullptr).mass_kg, 0.25 * m.density_kg_m3);
   SurfaceBlocks b{0.001, 0.1};
   EXPECT_DOUBLE_EQ(mass_of(0.25, m, &b).mass_kg, 0.25 * m.density_kg_m3);  // no rules: no correction

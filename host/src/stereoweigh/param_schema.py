@@ -177,7 +177,9 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'max': 20000,
              'metrological': True,
              'unit': 'kg/m3',
-             'desc': 'bulk density of material 0 (coarse aggregate)'},
+             'desc': 'bulk density of material 0 (coarse aggregate); the default is the middle of the '
+                     'typical loose bulk densities of coarse aggregate (1400-1600 kg/m3, EN 1097-3 / ASTM '
+                     'C29 tests): a plant sets its own from a weighed sample'},
             {'key': 'materials.medium_kg_m3',
              'type': 'f64',
              'default': 1575,
@@ -185,7 +187,9 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'max': 20000,
              'metrological': True,
              'unit': 'kg/m3',
-             'desc': 'bulk density of material 1 (medium aggregate)'},
+             'desc': 'bulk density of material 1 (medium aggregate); the default is the middle of the '
+                     'typical loose bulk densities of medium aggregate (1500-1650 kg/m3, EN 1097-3 / ASTM '
+                     'C29 tests): a plant sets its own from a weighed sample'},
             {'key': 'materials.fine_kg_m3',
              'type': 'f64',
              'default': 1575,
@@ -193,7 +197,9 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'max': 20000,
              'metrological': True,
              'unit': 'kg/m3',
-             'desc': 'bulk density of material 2 (fine aggregate)'},
+             'desc': 'bulk density of material 2 (fine aggregate); the default is the middle of the typical '
+                     'loose bulk densities of fine aggregate (1450-1700 kg/m3, EN 1097-3 / ASTM C29 tests): '
+                     'a plant sets its own from a weighed sample'},
             {'key': 'materials.default',
              'type': 'int',
              'default': 1,

@@ -3,8 +3,10 @@
 // camera and the measurer (on_loop); none holds mu_ across a capture.
 #include <future>
 
+#include "param_schema_decl.hpp"
+
 #include "appliance/appliance.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/service/error.hpp"
 
@@ -27,8 +29,8 @@ auto on_loop(std::mutex& mu, std::condition_variable& cv, std::deque<std::functi
   return fut.get();
 }
 
-std::string fault_text(const char* what, CaptureFault f) {
-  return std::string(what) + " (fault " + std::to_string(static_cast<int>(f)) + "): see diag status";
+std::string fault_text(const std::string& what, CaptureFault f) {
+  return what + " (fault " + std::to_string(static_cast<int>(f)) + "): see diag status";
 }
 
 }  // namespace
@@ -77,7 +79,7 @@ ApplianceHooks::TareReport Appliance::take_tare(int count) {
       CaptureOutcome o = capture_->capture();
       if (o.fault != CaptureFault::kNone)
         throw service::ServiceError(service::Err::k_busy,
-                                    fault_text(("capture " + std::to_string(i + 1) + " of " + std::to_string(count) + " failed").c_str(), o.fault));
+                                    fault_text("capture " + std::to_string(i + 1) + " of " + std::to_string(count) + " failed", o.fault));
       pairs.push_back(std::move(o.pair));
     }
     std::vector<std::pair<const core::Gray8*, const core::Gray8*>> views;
@@ -142,7 +144,7 @@ std::string Appliance::selftest(bool* ok) {
     r["skew_us"] = o.fault == CaptureFault::kNone
                        ? static_cast<double>(std::abs(o.pair.left.timestamp_ns - o.pair.right.timestamp_ns)) / 1e3
                        : -1.0;
-    r["skew_limit_us"] = set_.f64("capture.skew_limit_us");
+    r["skew_limit_us"] = set_.f64(service::key::kCaptureSkewLimitUs);
     if (o.fault == CaptureFault::kNone) {
       double sum = 0;
       const core::Gray8& g = o.pair.left.image;

@@ -16,8 +16,12 @@ namespace sw::app {
 [[nodiscard]] service::ParamSet with_calibration(service::ParamSet p, const core::StereoCalibration& c);
 [[nodiscard]] MeasurerSettings measurer_settings_of(const service::ParamSet& p);
 [[nodiscard]] CaptureParams capture_of(const service::ParamSet& p);
-// Material 0..2 with the set's density (porosity rules from the default table).
+// Material 0..2 with the set's density (porosity rules from the default
+// table); its source is the schema's citation while the density is the
+// declared default, else the set.
 [[nodiscard]] core::Material material_of(const service::ParamSet& p, int index);
+// The index of a material name; throws core::Error(kInvalidArgument).
+[[nodiscard]] int material_index(const std::string& name);
 [[nodiscard]] const char* density_key(int index);
 // Relations between fields the schema cannot state (roi corners, distance
 // order, P2 >= P1); throws service::ServiceError(out_of_range).

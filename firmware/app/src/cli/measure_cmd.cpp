@@ -13,16 +13,18 @@
 
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/geometry/rectification.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/measure/materials.hpp"
 #include "sw/core/measure/volume.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "appliance/measurer.hpp"
+#include "appliance/params_apply.hpp"
 #include "appliance/stored_tare.hpp"
 #include "cli/png_out.hpp"
 #include "appliance/thread_pool.hpp"
+#include "cli/report_errors.hpp"
 
 namespace sw::app {
 namespace {
@@ -173,7 +175,7 @@ int run(const Options& o) {
   if (!fs::is_directory(scene)) throw core::Error(core::ErrorCode::kIo, "scene folder not found: " + o.scene);
 
   const core::Material material = o.density > 0 ? core::Material{"custom", o.density, "given on the command line", {}}
-                                                : core::find_material(o.material.empty() ? "medium" : o.material);
+                                                : material_of(service::ParamSet::defaults(), material_index(o.material.empty() ? "medium" : o.material));
 
   auto t0 = Clock::now();
   const core::StereoCalibration calib = core::read_calibration((scene / "calib.yml").string());
@@ -240,14 +242,7 @@ void add_measure_command(CLI::App& app, int& exit_code) {
                 "declared mount height above the reference, m: a fit that disagrees by more than 2 % is flagged")
       ->check(CLI::Range(0.1, 20.0));
   c->add_flag("--fresh-tare", o->fresh_tare, "match the tare pair even if its stored map is current");
-  c->callback([o, &exit_code] {
-    try {
-      exit_code = run(*o);
-    } catch (const core::Error& e) {
-      std::fprintf(stderr, "stereoweighd measure: %s\n", e.what());
-      exit_code = static_cast<int>(e.code());
-    }
-  });
+  c->callback([o, &exit_code] { exit_code = report_errors("measure", [&] { return run(*o); }); });
 }
 
 }  // namespace sw::app

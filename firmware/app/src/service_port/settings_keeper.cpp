@@ -1,5 +1,7 @@
 #include "service_port/settings_keeper.hpp"
 
+#include "param_schema_decl.hpp"
+
 #include <filesystem>
 #include <set>
 #include <fstream>
@@ -9,7 +11,7 @@
 #include <unistd.h>
 
 #include "appliance/params_apply.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/service/files.hpp"
 #include "sw/service/container.hpp"
@@ -117,12 +119,12 @@ ParamSet SettingsKeeper::commit_locked(const ParamSet& next_given, const std::st
   check_consistent(next_in);
   // A set from the laptop carries no tare: the box keeps its own as long as
   // what the tare depends on (calibration, mount, matcher) is unchanged.
-  if (next_in.s("tare.sha256").empty() && !cur.s("tare.sha256").empty() && !changes_measuring(cur, next_in)) {
+  if (next_in.s(service::key::kTareSha256).empty() && !cur.s(service::key::kTareSha256).empty() && !changes_measuring(cur, next_in)) {
     const std::string keep_id = next_in.id;
-    next_in = next_in.with("tare.sha256", cur.s("tare.sha256"));
+    next_in = next_in.with(service::key::kTareSha256, cur.s(service::key::kTareSha256));
     next_in.id = keep_id;
   }
-  const std::string tare = next_in.s("tare.sha256");
+  const std::string tare = next_in.s(service::key::kTareSha256);
   if (!tare.empty() && !fs::exists(tare_path(tare)))
     throw ServiceError(Err::k_invalid_set, "the set names tare " + tare.substr(0, 12) + "..., which this box does not hold: "
                                            "take a tare (Modbus command 2) after flashing a set without one");
@@ -144,7 +146,7 @@ std::string SettingsKeeper::tare_path(const std::string& sha) const { return c_.
 void SettingsKeeper::collect_tares() {
   std::set<std::string> keep;
   for (const auto* p : {&store_.status().set, &store_.status().previous})
-    if (!p->settings().empty() && p->settings().contains("tare.sha256")) keep.insert(tare_path(p->s("tare.sha256")));
+    if (!p->settings().empty() && p->settings().contains(service::key::kTareSha256)) keep.insert(tare_path(p->s(service::key::kTareSha256)));
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(c_.data_dir + "/params", ec)) {
     const std::string name = e.path().filename().string();
@@ -164,7 +166,7 @@ ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string&
     log_.append({"param_confirm", "box", "", store_.status().set.id, "confirmed by a good tare", false});
   }
   const ParamSet cur = store_.status().set;
-  ParamSet next = cur.with("tare.sha256", sha);
+  ParamSet next = cur.with(service::key::kTareSha256, sha);
   next.id = next_id(cur.id, store_.status().generation);
   store_.commit(next.to_container(next.id));
   store_.confirm();
@@ -178,7 +180,7 @@ ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string&
 
 std::optional<core::Disparity> SettingsKeeper::load_tare(std::string* why) const {
   std::lock_guard lk(mu_);
-  const std::string sha = store_.status().set.s("tare.sha256");
+  const std::string sha = store_.status().set.s(service::key::kTareSha256);
   if (sha.empty()) {
     *why = "the parameter set holds no tare";
     return std::nullopt;

@@ -2,21 +2,19 @@
 
 #include <cmath>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::core {
 
 const std::vector<Material>& default_materials() {
-  // The weighing paper's three classes of concrete aggregate. Its own table
-  // of densities was not available to us; these are loose bulk densities
-  // of the usual ranges for such aggregates (EN 1097-3 / ASTM C29 loose
-  // bulk density tests; typical published ranges: coarse gravel 1400-1600,
-  // medium 1500-1650, fine sand 1450-1700 kg/m^3), taken at mid-range.
-  // A plant sets its own from a weighed sample: --density or the parameter set.
+  // The weighing paper's three classes of concrete aggregate, in the order
+  // of the Modbus material register (0, 1, 2). Their densities are settings,
+  // not constants: the parameter set's materials.*_kg_m3, whose defaults and
+  // sources are declared once in param_schema.json; a caller fills them in.
   static const std::vector<Material> table = {
-      {"coarse", 1500.0, "typical loose bulk density of coarse aggregate (EN 1097-3 / ASTM C29 range 1400-1600)", {}},
-      {"medium", 1575.0, "typical loose bulk density of medium aggregate (EN 1097-3 / ASTM C29 range 1500-1650)", {}},
-      {"fine", 1575.0, "typical loose bulk density of fine aggregate (EN 1097-3 / ASTM C29 range 1450-1700)", {}},
+      {"coarse", 0.0, "", {}},
+      {"medium", 0.0, "", {}},
+      {"fine", 0.0, "", {}},
   };
   return table;
 }

@@ -22,8 +22,9 @@ struct Material {
   std::vector<TsRule> porosity;  // empty: no correction
 };
 
-// The default table (see materials.cpp for the sources). Throws
-// Error(kInvalidArgument) naming the known materials for an unknown name.
+// The known materials, without their densities (settings of the parameter
+// set). Throws Error(kInvalidArgument) naming the known materials for an
+// unknown name.
 [[nodiscard]] const std::vector<Material>& default_materials();
 [[nodiscard]] Material find_material(const std::string& name);
 
