@@ -167,5 +167,5 @@ def test_watch_shows_live_values_in_a_table(link, box):  # noqa: F811
     d = box(lk)
     r = cli("diag", "watch", "--modbus", f"127.0.0.1:{d.port}", "--count", "2", "--interval", "0.2")
     assert r.returncode == 0, r.stdout + r.stderr
-    for k in ("volume_m3", "mass_kg", "audit_counter", "param_set_id"):
+    for k in ("volume_m3", "mass_kg", "audit_counter", "param_generation"):
         assert k in r.stdout

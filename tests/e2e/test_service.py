@@ -189,7 +189,7 @@ def test_flash_through_a_link_dropping_and_flipping_one_percent(scene, tmp_path,
     with ModbusBox("127.0.0.1", d.port) as mb:
         mb.write("command", 1)
         v = wait_for(mb, lambda v: v["seq"] >= 1, timeout=60)
-        assert v["param_set_id"] > before["param_set_id"]
+        assert v["param_generation"] > before["param_generation"]
         assert abs(v["mass_kg"] - v["volume_m3"] * 1610) <= 1e-3 * v["mass_kg"]
     assert identify(lk.host_path)["set_state"] == "confirmed"
     print(f"flash through 1 % damage: {lk.damaged} bytes damaged of {lk.forwarded}; {r.stdout.strip()}")

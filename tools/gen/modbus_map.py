@@ -14,6 +14,45 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SRC = ROOT / "firmware" / "app" / "modbus" / "register_map.json"
 WORDS = {"u16": 1, "u32": 2, "u64": 4, "f32": 2}
+CTYPE = {"u16": "std::uint16_t", "u32": "std::uint32_t", "u64": "std::uint64_t", "f32": "float"}
+
+
+def published_fields(m):
+    """What the appliance publishes, by register name: every input register
+    whose value is not its identity or another register's, and what a
+    holding register mirrors."""
+    fields = [(r["name"], r["type"]) for r in m["input_registers"] if "from" not in r]
+    names = {n for n, _ in fields}
+    fields += [(r["from"], r["type"]) for r in m["holding_registers"] if r.get("from") and r["from"] not in names]
+    return fields
+
+
+def encoder(m):
+    """struct Published and encode_published(): the map's table turned into code."""
+    ir, _ = layout(m["input_registers"])
+    hr, _ = layout(m["holding_registers"])
+    lines = ["// The registers' encodings (word order above).",
+             "inline void put_u16(std::uint16_t* r, int a, std::uint16_t v) { r[a] = v; }",
+             "inline void put_u32(std::uint16_t* r, int a, std::uint32_t v) {",
+             "  r[a] = static_cast<std::uint16_t>(v >> 16);",
+             "  r[a + 1] = static_cast<std::uint16_t>(v & 0xFFFF);", "}",
+             "inline void put_u64(std::uint16_t* r, int a, std::uint64_t v) {",
+             "  for (int k = 0; k < 4; ++k) r[a + k] = static_cast<std::uint16_t>(v >> (48 - 16 * k));", "}",
+             "inline void put_f32(std::uint16_t* r, int a, float f) {", "  std::uint32_t u;",
+             "  std::memcpy(&u, &f, 4);", "  put_u32(r, a, u);", "}", "",
+             "// What the appliance publishes after each cycle, one member per register.", "struct Published {"]
+    lines += [f"  {CTYPE[t]} {n} = 0;" for n, t in published_fields(m)]
+    lines += ["};", "", "// Writes every published register (not the identity ones) into the two tables.",
+              "inline void encode_published(const Published& p, std::uint16_t* ir, std::uint16_t* hr) {"]
+    for r in ir:
+        if r.get("from") == "identity":
+            continue
+        lines.append(f"  put_{r['type']}(ir, kIr_{r['name']}, p.{r.get('from', r['name'])});")
+    for r in hr:
+        if r.get("from"):
+            lines.append(f"  put_{r['type']}(hr, kHr_{r['name']}, p.{r['from']});")
+    lines += ["}", ""]
+    return lines
 
 
 def layout(regs):
@@ -29,7 +68,7 @@ def cpp(m):
     ir, n_ir = layout(m["input_registers"])
     hr, n_hr = layout(m["holding_registers"])
     lines = ["#pragma once", "// Generated from firmware/app/modbus/register_map.json by tools/gen/modbus_map.py.",
-             "#include <cstdint>", "", "namespace sw::app::modbus_map {", "",
+             "#include <cstdint>", "#include <cstring>", "", "namespace sw::app::modbus_map {", "",
              f"inline constexpr int kMapVersion = {m['version']};",
              f"inline constexpr int kInputRegisters = {n_ir};", f"inline constexpr int kHoldingRegisters = {n_hr};", ""]
     for r in ir:
@@ -57,7 +96,8 @@ def cpp(m):
             lines.append(f'inline constexpr const char* kValue_{r["name"]} = "{r["value"]}";')
         elif "value" in r:
             lines.append(f"inline constexpr float kValue_{r['name']} = {r['value']}f;")
-    lines += ["", "}  // namespace sw::app::modbus_map", ""]
+    lines += [""] + encoder(m)
+    lines += ["}  // namespace sw::app::modbus_map", ""]
     return "\n".join(lines)
 
 
@@ -87,7 +127,7 @@ def docs(m):
     out = [f"# {m['title']} (version {m['version']})", "",
            "Generated from `firmware/app/modbus/register_map.json` by `tools/gen/modbus_map.py`; the C++ table and",
            "the Python constants come from the same file. Addresses are 0-based protocol addresses.", "",
-           f"Word order: {m['word_order']}", "", f"Consistency: {m['consistency']}", "",
+           f"Word order: {m['word_order']}", "", f"Consistency: {m['consistency']}", "", f"Sources: {m['sources']}", "",
            f"## Input registers (function 04), {n_ir} in all", "", "| address | name | type | words | unit | meaning |",
            "| --- | --- | --- | --- | --- | --- |"]
     out += [f"| {r['address']} | `{r['name']}` | {r['type']} | {r['words']} | {r.get('unit', '')} | {r['desc']} |" for r in ir]

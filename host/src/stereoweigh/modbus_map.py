@@ -1,6 +1,6 @@
 """Generated from firmware/app/modbus/register_map.json by tools/gen/modbus_map.py; do not edit."""
 
-MAP_VERSION = 3
+MAP_VERSION = 4
 INPUT_REGISTERS = 66
 HOLDING_REGISTERS = 3
 
@@ -12,7 +12,7 @@ INPUT = {
     'fw_minor': (17, 'u16', 1),
     'fw_patch': (18, 'u16', 1),
     'map_version': (19, 'u16', 1),
-    'param_set_id': (20, 'u32', 2),
+    'param_generation': (20, 'u32', 2),
     'param_checksum': (22, 'u32', 2),
     'test_float': (24, 'f32', 2),
     'seq': (26, 'u32', 2),

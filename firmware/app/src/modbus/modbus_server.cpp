@@ -15,19 +15,8 @@ namespace mm = modbus_map;
 
 namespace {
 
-void put_u16(std::uint16_t* r, int a, std::uint16_t v) { r[a] = v; }
-void put_u32(std::uint16_t* r, int a, std::uint32_t v) {
-  r[a] = static_cast<std::uint16_t>(v >> 16);  // most significant word first (see the map)
-  r[a + 1] = static_cast<std::uint16_t>(v & 0xFFFF);
-}
-void put_u64(std::uint16_t* r, int a, std::uint64_t v) {
-  for (int k = 0; k < 4; ++k) r[a + k] = static_cast<std::uint16_t>(v >> (48 - 16 * k));
-}
-void put_f32(std::uint16_t* r, int a, float f) {
-  std::uint32_t u;
-  std::memcpy(&u, &f, 4);
-  put_u32(r, a, u);
-}
+using mm::put_f32;
+using mm::put_u16;
 void put_str(std::uint16_t* r, int a, int words, const char* s) {
   const std::size_t n = std::strlen(s);
   for (int k = 0; k < words; ++k) {
@@ -136,32 +125,7 @@ void ModbusServer::publish(const Published& p) {
     has_initial_ = true;
     return;
   }
-  std::uint16_t* ir = map_->tab_input_registers;
-  put_u32(ir, mm::kIr_seq, p.seq);
-  put_u64(ir, mm::kIr_capture_time_ms, p.capture_time_ms);
-  put_f32(ir, mm::kIr_volume_m3, p.volume_m3);
-  put_f32(ir, mm::kIr_mass_kg, p.mass_kg);
-  put_f32(ir, mm::kIr_level_m, p.level_m);
-  put_f32(ir, mm::kIr_quality, p.quality);
-  put_u16(ir, mm::kIr_status, p.status);
-  put_u16(ir, mm::kIr_fault_code, p.fault_code);
-  put_u32(ir, mm::kIr_seq_end, p.seq);
-  put_u32(ir, mm::kIr_count_camera_timeout, p.count_camera_timeout);
-  put_u32(ir, mm::kIr_count_sync_skew, p.count_sync_skew);
-  put_u32(ir, mm::kIr_count_dark_frame, p.count_dark_frame);
-  put_u32(ir, mm::kIr_count_frozen_frame, p.count_frozen_frame);
-  put_u32(ir, mm::kIr_count_measure_failed, p.count_measure_failed);
-  put_u16(ir, mm::kIr_material_index, p.material_index);
-  put_u32(ir, mm::kIr_measurements_total, p.measurements_total);
-  put_u32(ir, mm::kIr_param_set_id, p.param_generation);
-  put_u32(ir, mm::kIr_param_checksum, p.param_checksum);
-  put_u32(ir, mm::kIr_audit_counter, p.audit_counter);
-  put_f32(ir, mm::kIr_volume_u_m3, p.volume_u_m3);
-  put_f32(ir, mm::kIr_mass_u_kg, p.mass_u_kg);
-  put_u16(ir, mm::kIr_inconsistency, p.inconsistency);
-  put_u32(ir, mm::kIr_count_inconsistent, p.count_inconsistent);
-  map_->tab_registers[mm::kHr_material] = p.material_index;
-  map_->tab_registers[mm::kHr_density_kg_m3] = p.density_kg_m3;
+  mm::encode_published(p, map_->tab_input_registers, map_->tab_registers);
 }
 
 void ModbusServer::set_status_bits(std::uint16_t set, std::uint16_t clear) {

@@ -16,22 +16,12 @@
 #include <thread>
 #include <vector>
 
+#include "modbus_map.hpp"
+
 namespace sw::app {
 
-struct Published {
-  std::uint32_t seq = 0;
-  std::uint64_t capture_time_ms = 0;
-  float volume_m3 = 0, mass_kg = 0, level_m = 0, quality = 0;
-  std::uint16_t status = 0, fault_code = 0;
-  std::uint32_t count_camera_timeout = 0, count_sync_skew = 0, count_dark_frame = 0, count_frozen_frame = 0,
-                count_measure_failed = 0, measurements_total = 0;
-  std::uint16_t material_index = 0;
-  std::uint32_t param_generation = 0, param_checksum = 0, audit_counter = 0;
-  std::uint16_t density_kg_m3 = 0;
-  float volume_u_m3 = 0, mass_u_kg = 0;  // expanded uncertainties (k = 2)
-  std::uint16_t inconsistency = 0;       // gate bits of the last measurement
-  std::uint32_t count_inconsistent = 0;
-};
+// The published registers, generated from the map (register_map.json).
+using Published = modbus_map::Published;
 
 class ModbusServer {
  public:
@@ -48,12 +38,13 @@ class ModbusServer {
   bool start(std::string& error);
   // Also serve Modbus RTU on a serial device (RS-485 mode where the driver
   // supports TIOCSRS485; a pseudo-terminal does not, and that is fine).
+  // From the run configuration and the parameter set (docs/run_config.md).
   struct Rtu {
     std::string device;
-    int baud = 19200;
-    char parity = 'E';
-    int stop_bits = 1;
-    int slave_id = 1;
+    int baud = 0;
+    char parity = 'N';
+    int stop_bits = 0;
+    int slave_id = 0;
     bool rs485 = false;
   };
   bool start_rtu(const Rtu& rtu, std::string& error);
