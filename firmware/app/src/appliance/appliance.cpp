@@ -1,16 +1,18 @@
 // The appliance's start, its loop and the parameter sets it takes in force.
 #include "appliance/appliance.hpp"
 
+#include "param_schema_decl.hpp"
+
 #include "appliance/params_apply.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/version.hpp"
 
 namespace sw::app {
 
 Appliance::Appliance(const Config& c)
-    : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.stall_s * 1e9)),
-      keeper_({c.data_dir, c.event_log, c.seal_key_sha256}) {}
+    : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.watchdog_stall_s * 1e9)),
+      keeper_({c.data_dir, c.event_log, c.service_seal_key_sha256}) {}
 
 int Appliance::fail(int code, const std::string& why) {
   log_app_->error("{}", why);
@@ -43,16 +45,16 @@ int Appliance::run() {
     pending_ = p;
     cv_.notify_all();
   });
-  material_ = set_.i("materials.default");
+  material_ = set_.i(service::key::kMaterialsDefault);
   build_measurer();
   capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
   pub_.material_index = static_cast<std::uint16_t>(material_);
-  server_ = std::make_unique<ModbusServer>(c_.bind, c_.port, [this](int a, std::uint16_t v) { return on_write(a, v); });
+  server_ = std::make_unique<ModbusServer>(c_.modbus_bind, c_.modbus_port, [this](int a, std::uint16_t v) { return on_write(a, v); });
   publish_status();  // the first client reads the real status (tare missing, sealed), not zeros
   if (const int code = open_ports()) return code;
   publish_status();
   log_app_->info("stereoweighd running: camera {}, lines {}, modbus tcp {}:{}, period {} s", camera_->describe(),
-                 lines_->describe(), c_.bind, c_.port, set_.f64("schedule.period_s"));
+                 lines_->describe(), c_.modbus_bind, c_.modbus_port, set_.f64(service::key::kSchedulePeriodS));
   wd_.start();
   loop();
   wd_.stop();
@@ -67,9 +69,9 @@ int Appliance::open_ports() {
   if (!server_->start(err)) return fail(kExitModbus, err);
   if (!c_.rtu.device.empty()) {
     ModbusServer::Rtu rtu = c_.rtu;
-    rtu.baud = set_.i("modbus.baud");
-    rtu.parity = set_.s("modbus.parity")[0];
-    rtu.slave_id = set_.i("modbus.slave_id");
+    rtu.baud = set_.i(service::key::kModbusBaud);
+    rtu.parity = set_.s(service::key::kModbusParity)[0];
+    rtu.slave_id = set_.i(service::key::kModbusSlaveId);
     if (!server_->start_rtu(rtu, err)) return fail(kExitModbus, err);
     if (!err.empty()) log_modbus_->warn("{}", err);
     log_modbus_->info("modbus rtu on {} ({} baud, parity {}, {} stop, slave {})", rtu.device, rtu.baud, rtu.parity,
@@ -92,11 +94,11 @@ void Appliance::build_measurer() {
   if (auto t = keeper_.load_tare(&why)) {
     try {
       measurer_->set_tare_map(std::move(*t));
-      log_measure_->info("stored tare {}... in force", set_.s("tare.sha256").substr(0, 16));
+      log_measure_->info("stored tare {}... in force", set_.s(service::key::kTareSha256).substr(0, 16));
     } catch (const core::Error& e) {
       log_measure_->warn("stored tare refused: {}", e.what());
     }
-  } else if (!set_.s("tare.sha256").empty()) {
+  } else if (!set_.s(service::key::kTareSha256).empty()) {
     log_measure_->warn("{}: take a tare (command 2) with the hopper empty", why);
   }
   if (!measurer_->has_tare() && !c_.tare_left.empty()) {
@@ -141,8 +143,8 @@ void Appliance::clear_faults() {
 // Waits for a command, a queued job, a new set or the next period (200 ms
 // at most, for the watchdog and the gate input); says what is due.
 Appliance::Work Appliance::wait_for_work(std::chrono::steady_clock::time_point& next) {
-  const double period_s = set_.f64("schedule.period_s");
-  const bool on_gate = set_.b("schedule.on_gate_closed");
+  const double period_s = set_.f64(service::key::kSchedulePeriodS);
+  const bool on_gate = set_.b(service::key::kScheduleOnGateClosed);
   Work w;
   std::unique_lock lk(mu_);
   const auto wake = period_s > 0 ? std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(200))

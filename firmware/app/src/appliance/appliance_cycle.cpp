@@ -3,7 +3,7 @@
 // stays in force when a cycle fails.
 #include "appliance/appliance.hpp"
 #include "appliance/params_apply.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::app {
 namespace mm = modbus_map;

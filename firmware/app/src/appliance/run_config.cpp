@@ -7,7 +7,7 @@
 #include "appliance/params_apply.hpp"
 #include "run_config_decl.hpp"
 #include "sw/core/geometry/calibration.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 
 namespace sw::app {
 namespace {
@@ -49,30 +49,13 @@ void check_across(const json& v, std::vector<std::string>& notes) {
 
 Config config_of(const json& v) {
   Config c;
-  const auto s = [&](const char* k) { return v.at(k).get<std::string>(); };
-  c.camera = s("camera");
-  c.lines = s("lines");
-  c.calibration = s("calibration");
-  c.tare_left = s("tare.left");
-  c.tare_right = s("tare.right");
-  c.bind = s("modbus.bind");
-  c.port = v.at("modbus.port").get<int>();
-  c.rtu.device = s("modbus.rtu.device");
-  c.rtu.baud = v.at("modbus.rtu.baud").get<int>();
-  c.rtu.parity = s("modbus.rtu.parity")[0];
-  c.rtu.stop_bits = v.at("modbus.rtu.stop_bits").get<int>();
-  c.rtu.slave_id = v.at("modbus.rtu.slave_id").get<int>();
-  c.rtu.rs485 = v.at("modbus.rtu.rs485").get<bool>();
-  c.threads = v.at("threads").get<int>();
-  c.stall_s = v.at("watchdog.stall_s").get<double>();
-  c.log_level = s("log.level");
+  static_cast<decl::RunConfigValues&>(c) = decl::run_config_values(v);
+  c.rtu = {c.modbus_rtu_device, c.modbus_rtu_baud, c.modbus_rtu_parity[0], c.modbus_rtu_stop_bits,
+           c.modbus_rtu_slave_id, c.modbus_rtu_rs485};
   for (const char* m : kLogModules)
     if (const std::string lv = v.at(std::string("log.modules.") + m).get<std::string>(); !lv.empty()) c.module_levels[m] = lv;
-  c.data_dir = s("data_dir");
-  c.event_log = s("event_log").empty() ? c.data_dir + "/events.log" : s("event_log");
-  c.service_device = s("service.device");
-  c.service_serial.baud = v.at("service.baud").get<int>();
-  c.seal_key_sha256 = s("service.seal_key_sha256");
+  c.service_serial.baud = c.service_baud;
+  if (c.event_log.empty()) c.event_log = c.data_dir + "/events.log";
   for (const auto& f : run_schema().fields())
     if (!f.param.empty()) c.seeds[f.param] = v.at(f.key);
   return c;

@@ -8,34 +8,22 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.hpp"
 #include "modbus/modbus_server.hpp"
+#include "run_config_decl.hpp"
 #include "sw/hal/serial_port.hpp"
 #include "sw/service/param_set.hpp"
 
 namespace sw::app {
 
-// Exit codes of `run` (documented in the README).
-inline constexpr int kExitConfig = 20;    // the configuration is invalid
-inline constexpr int kExitHardware = 21;  // a backend could not be opened
-inline constexpr int kExitModbus = 22;    // the Modbus port could not be opened
-inline constexpr int kExitStore = 23;     // the data directory (parameter store, event log) cannot be used
-inline constexpr int kExitService = 24;   // the service port could not be opened
-inline constexpr int kExitReboot = 75;    // asked to restart over the service port (systemd restarts it)
-
-struct Config {
-  std::string camera, lines, calibration, tare_left, tare_right;  // tare empty: none at start
-  std::string bind;
-  int port = 0;
-  ModbusServer::Rtu rtu;  // device empty: no RTU
-  int threads = 1;
-  double stall_s = 0;
-  std::string log_level;
-  std::map<std::string, std::string> module_levels;  // e.g. {"modbus": "debug"}
-  std::string data_dir, event_log;
-  std::string service_device;  // empty: no service port
-  hal::SerialSettings service_serial;
-  std::string seal_key_sha256;
-  nlohmann::json seeds = nlohmann::json::object();  // parameter-set key -> value, for the first set
+// Every key of the declaration by its name (decl::RunConfigValues, generated:
+// modbus.rtu.baud is modbus_rtu_baud), and what is made of them.
+struct Config : decl::RunConfigValues {
+  ModbusServer::Rtu rtu;                             // modbus.rtu.*; device empty: no RTU
+  std::map<std::string, std::string> module_levels;  // log.modules.* that are set, e.g. {"modbus": "debug"}
+  hal::SerialSettings service_serial;                // service.baud
+  nlohmann::json seeds = nlohmann::json::object();   // parameter-set key -> value, for the first set
+  // event_log (inherited) holds the file in use: data_dir/events.log unless given.
 };
 
 struct CheckedConfig {
