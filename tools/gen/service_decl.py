@@ -27,18 +27,55 @@ SOURCES = {"schema": DECL / "param_schema.json", "protocol": DECL / "protocol.js
 PY_NAMES = {"schema": "param_schema", "protocol": "protocol_decl"}
 
 
+def key_name(key):
+    """calibration.image_width -> kCalibrationImageWidth"""
+    return "k" + "".join(w[:1].upper() + w[1:] for w in key.replace(".", "_").split("_"))
+
+
+CONFIG_CTYPE = {"str": "std::string", "path": "std::string", "enum": "std::string", "sha256": "std::string",
+                "int": "int", "f64": "double", "bool": "bool"}
+
+
+def config_fields(d):
+    """The run configuration's fields, those that name a parameter completed from the parameter schema."""
+    params = {f["key"]: f for f in json.loads(SOURCES["schema"].read_text())["fields"]}
+    return [{**params[f["param"]], **f} if "param" in f else f for f in d["fields"]]
+
+
+def config_cpp(rel, d, text):
+    """The declaration, and the record of its values with its reader: a key is a member named after it."""
+    lines = ["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "#include <nlohmann/json.hpp>", "",
+             "#include <string>", "", "namespace sw::app::decl {", "",
+             f"inline constexpr char kRunConfigJson[] = R\"json({text})json\";", "",
+             "// Every key of the run configuration, as validated (defaults filled in).", "struct RunConfigValues {"]
+    fields = config_fields(d)
+    member = {f["key"]: f["key"].replace(".", "_") for f in fields}
+    for f in fields:
+        ctype = CONFIG_CTYPE[f["type"]]
+        init = "" if ctype == "std::string" else (" = false" if ctype == "bool" else " = 0")
+        lines.append(f"  {ctype} {member[f['key']]}{init};  // {f['key']}")
+    lines += ["};", "", "// The record from the validator's values (dotted keys; every key present).",
+              "inline RunConfigValues run_config_values(const nlohmann::json& v) {", "  RunConfigValues r;"]
+    lines += [f"  r.{member[f['key']]} = v.at(\"{f['key']}\").get<{CONFIG_CTYPE[f['type']]}>();" for f in fields]
+    lines += ["  return r;", "}", "", "}  // namespace sw::app::decl", ""]
+    return "\n".join(lines)
+
+
 def cpp(kind, d):
     rel = SOURCES[kind].relative_to(ROOT)
     text = json.dumps(d, separators=(",", ":"))
     if kind == "config":
-        return "\n".join(["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "",
-                          "namespace sw::app::decl {", "", f"inline constexpr char kRunConfigJson[] = R\"json({text})json\";",
-                          "", "}  // namespace sw::app::decl", ""])
+        return config_cpp(rel, d, text)
     lines = ["#pragma once", f"// Generated from {rel} by tools/gen/service_decl.py.", "#include <cstdint>", "",
              "namespace sw::service::decl {", ""]
     if kind == "schema":
         lines += [f"inline constexpr int kSchemaVersion = {d['schema_version']};",
-                  f"inline constexpr char kSchemaJson[] = R\"json({text})json\";"]
+                  f"inline constexpr char kSchemaJson[] = R\"json({text})json\";", "",
+                  "}  // namespace sw::service::decl", "",
+                  "// The parameter keys, so that a key misspelt in code does not compile.",
+                  "namespace sw::service::key {", ""]
+        lines += [f"inline constexpr char {key_name(f['key'])}[] = \"{f['key']}\";" for f in d["fields"]]
+        lines += ["", "}  // namespace sw::service::key", "", "namespace sw::service::decl {"]
     else:
         lines += [f"inline constexpr int kProtocolVersion = {d['protocol_version']};",
                   f"inline constexpr int kMaxPayload = {d['max_payload']};",
@@ -100,13 +137,11 @@ def docs_protocol(d):
 
 
 def docs_config(d):
-    params = {f["key"]: f for f in json.loads(SOURCES["schema"].read_text())["fields"]}
     out = [f"# {d['title']}", "", f"Generated from `{SOURCES['config'].relative_to(ROOT)}` by "
            "`tools/gen/service_decl.py`; do not edit.", "", d["note"], "", "Types: " + d["types"] + ".", "",
            "| key | type | default | range | unit | parameter | adjusted | meaning |",
            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for f in d["fields"]:
-        f = {**params[f["param"]], **f} if "param" in f else f
+    for f in config_fields(d):
         rng = enum_values(f) if "values" in f else (f"{f['min']} .. {f['max']}" if "min" in f else "")
         default = "required" if f.get("required") else f"`{json.dumps(f['default'])}`"
         out.append(f"| `{f['key']}` | {f['type']} | {default} | {rng} | {f.get('unit', '')} | "
