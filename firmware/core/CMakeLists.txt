@@ -17,7 +17,7 @@ add_library(sw_core STATIC
   src/stereo/kernels.cpp
   src/stereo/kernels_scalar.cpp
   src/stereo/matcher.cpp
-  src/stereo/narrow_sweep.cpp
+  src/stereo/byte_sweep.cpp
   src/stereo/postprocess.cpp
   src/stereo/recover.cpp
   src/stereo/refine.cpp

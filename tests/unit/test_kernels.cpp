@@ -216,7 +216,7 @@ namespace sw::core::kern {
 namespace {
 // The 8-bit step against its twin on any bytes: +inf (255) everywhere and
 // nowhere, shifts within and far beyond the groups, saturating penalties.
-TEST(Kernels, NarrowPixelMatchesScalar) {
+TEST(Kernels, BytePixelMatchesScalar) {
   Rng r;
   for (int trial = 0; trial < 600; ++trial) {
     const int g = trial % 2 ? 16 : 8;
@@ -232,10 +232,10 @@ TEST(Kernels, NarrowPixelMatchesScalar) {
     }
     const auto p1 = static_cast<std::uint8_t>(r.uniform(1, 120));
     std::vector<std::uint16_t> sum_ref(g), sum(g);
-    narrow_pixel_scalar(g, pred.data(), shift, p2, p1, cost.data(), out_ref.data(), sum_ref.data());
+    byte_pixel_scalar(g, pred.data(), shift, p2, p1, cost.data(), out_ref.data(), sum_ref.data());
     for_each_target([&] {
       std::fill(out.begin(), out.end(), 0);
-      narrow_pixel(g, pred.data(), shift, p2, p1, cost.data(), out.data(), sum.data());
+      byte_pixel(g, pred.data(), shift, p2, p1, cost.data(), out.data(), sum.data());
       ASSERT_EQ(out, out_ref) << "g " << g;
       ASSERT_EQ(sum, sum_ref) << "g " << g;
     });
@@ -373,14 +373,14 @@ TEST(Kernels, StepInputsMatchScalar) {
   }
 }
 
-// The 8-bit step is the 16-bit one wherever the bounds of narrow_paths_fit
+// The 8-bit step is the 16-bit one wherever the bounds of byte_paths_fit
 // hold: predecessor entries of a window g wide whose candidate lanes are at
 // most the largest cost + P2 and whose other lanes are 1024 and more, or
 // entries of all +inf (a window without candidates), or path starts; costs
 // of candidates up to 62 (census 9x7), kCostOutside or all kInf. Every value
 // of 255 or more must come out as 255, every other one exactly, and so must
 // the sums of lanes whose four values are below 255.
-TEST(Kernels, NarrowPixelIsPixelPathsBelow255) {
+TEST(Kernels, BytePixelIsPixelPathsBelow255) {
   Rng r;
   const int pad = 64;
   for (int trial = 0; trial < 600; ++trial) {
@@ -423,7 +423,7 @@ TEST(Kernels, NarrowPixelIsPixelPathsBelow255) {
     std::uint16_t* o[4] = {outw[0].data(), outw[1].data(), outw[2].data(), outw[3].data()};
     std::vector<std::uint16_t> sumw(g), sum8(g);
     pixel_paths_scalar(4, cost.data(), prev, minq, p2, p1, g, o, mins, sumw.data());
-    narrow_pixel_scalar(g, pred.data(), shift, p2n, static_cast<std::uint8_t>(p1), cost8.data(), out8.data(), sum8.data());
+    byte_pixel_scalar(g, pred.data(), shift, p2n, static_cast<std::uint8_t>(p1), cost8.data(), out8.data(), sum8.data());
     for (int j = 0; j < 4; ++j)
       for (int k = 0; k < g; ++k)
         ASSERT_EQ(int{out8[j * g + k]}, std::min<int>(outw[j][k], 255)) << "path " << j << " lane " << k << " g " << g;

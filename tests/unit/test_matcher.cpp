@@ -6,7 +6,7 @@
 #include <functional>
 #include <limits>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 #include "sw/core/simd/targets.hpp"
@@ -124,7 +124,7 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
 // cones from 20 (lanes outside the range at both ends), tsukuba (16-lane
 // windows at half resolution), both census windows, 1 and 2 threads. And it
 // applies exactly while the largest cost + 2 P2 stays below 255.
-TEST(Matcher, NarrowSweepGivesTheSlotSweepsBits) {
+TEST(Matcher, ByteSweepGivesTheSlotSweepsBits) {
   app::ThreadPool pool(2);
   SerialExecutor serial;
   DisparityWindows w8, w16, w48;
@@ -142,30 +142,30 @@ TEST(Matcher, NarrowSweepGivesTheSlotSweepsBits) {
       p.min_disp = k.min_disp;
       p.max_disp = k.max_disp;
       p.sgm.census = cw;
-      ASSERT_TRUE(narrow_paths_apply(p.sgm, w8));
-      ASSERT_TRUE(narrow_paths_apply(p.sgm, w16));
-      ASSERT_FALSE(narrow_paths_apply(p.sgm, w48));
-      const MatchResult narrow = match(c.l, c.r, p, pool);
-      p.sgm.narrow_paths = false;
-      EXPECT_TRUE(same_bits(narrow.disp, match(c.l, c.r, p, serial).disp)) << k.scene << " from " << k.min_disp;
+      ASSERT_TRUE(byte_paths_apply(p.sgm, w8));
+      ASSERT_TRUE(byte_paths_apply(p.sgm, w16));
+      ASSERT_FALSE(byte_paths_apply(p.sgm, w48));
+      const MatchResult bytes = match(c.l, c.r, p, pool);
+      p.sgm.byte_paths = false;
+      EXPECT_TRUE(same_bits(bytes.disp, match(c.l, c.r, p, serial).disp)) << k.scene << " from " << k.min_disp;
     }
   }
   SgmParams s;
   s.p2 = 111;  // 32 + 2 * 111 = 254
-  EXPECT_TRUE(narrow_paths_apply(s, w8));
+  EXPECT_TRUE(byte_paths_apply(s, w8));
   s.p2 = 112;
-  EXPECT_FALSE(narrow_paths_apply(s, w8));
+  EXPECT_FALSE(byte_paths_apply(s, w8));
   s.census = CensusWindow::k9x7;  // 64 + 2 * 95 = 254
   s.p2 = 95;
-  EXPECT_TRUE(narrow_paths_apply(s, w16));
+  EXPECT_TRUE(byte_paths_apply(s, w16));
   s.p2 = 96;
-  EXPECT_FALSE(narrow_paths_apply(s, w16));
+  EXPECT_FALSE(byte_paths_apply(s, w16));
   s.p2 = 86;
   s.paths = 4;
-  EXPECT_FALSE(narrow_paths_apply(s, w8));
+  EXPECT_FALSE(byte_paths_apply(s, w8));
 }
 
-// The narrow sweep's second visitor of a row reads the costs the first
+// The byte sweep's second visitor of a row reads the costs the first
 // stored: the same bits as each sweep computing its own, whichever sweep
 // runs first (serially forward then backward, or the reverse: every second
 // visit reads stored costs) and with the two meeting on two threads (where

@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
 

@@ -11,7 +11,7 @@
 #include <hwy/highway.h>
 
 #include "stereo/kernels-inl.h"
-#include "stereo/narrow_paths-inl.h"
+#include "stereo/byte_paths-inl.h"
 
 
 
@@ -39,7 +39,7 @@ void CostFull8N(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uin
   else
     CostFull16<1, kUnit>(rrev0, rrev1, left0, left1, cost);
 }
-void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+void BytePixelN(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                   const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
 #if HWY_TARGET != HWY_SCALAR
   auto run = [&](auto gc) {
@@ -53,7 +53,7 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
                              static_cast<std::uint32_t>(p2[2]) << 16 | static_cast<std::uint32_t>(p2[3]) << 24;
     // the horizontal path's predecessor from memory too: the last vector
     const std::size_t last = 4 * G - hn::Lanes(d);
-    (void)NarrowPixel<G>(d, in, hn::Load(d, in + last), pack_shifts(shift), p4, hn::Set(d, p1), c, res, sum);
+    (void)BytePixel<G>(d, in, hn::Load(d, in + last), pack_shifts(shift), p4, hn::Set(d, p1), c, res, sum);
     for (int i = 0; i < 4 * G; ++i) out[i] = static_cast<std::uint8_t>(255 - res[i]);
   };
   if (g == 8)
@@ -61,7 +61,7 @@ void NarrowPixelN(int g, const std::uint8_t* pred, const int* shift, const std::
   else
     run(std::integral_constant<int, 16>());
 #else
-  narrow_pixel_scalar(g, pred, shift, p2, p1, cost, out, sum);
+  byte_pixel_scalar(g, pred, shift, p2, p1, cost, out, sum);
 #endif
 }
 void SelectGroup8N(const std::uint16_t* s, const std::int16_t* lo, SubpixelFit fit, unsigned uniq, int* d, float* v) {
@@ -93,7 +93,7 @@ HWY_EXPORT(SelectFull16);
 HWY_EXPORT(CostFull16N);
 HWY_EXPORT(CostFull8N);
 HWY_EXPORT(SelectFull8);
-HWY_EXPORT(NarrowPixelN);
+HWY_EXPORT(BytePixelN);
 HWY_EXPORT(StepInputsN);
 HWY_EXPORT(SelectGroup8N);
 HWY_EXPORT(MergeBanks);
@@ -111,9 +111,9 @@ void step_inputs(const StepRow& r, const std::uint16_t* p2_by_step, const P2Form
   HWY_DYNAMIC_DISPATCH(StepInputsN)(r, p2_by_step, f, shifts, p2s);
 }
 
-void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+void byte_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                   const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
-  HWY_DYNAMIC_DISPATCH(NarrowPixelN)(g, pred, shift, p2, p1, cost, out, sum);
+  HWY_DYNAMIC_DISPATCH(BytePixelN)(g, pred, shift, p2, p1, cost, out, sum);
 }
 
 void cost_window(const std::uint32_t* rrev0, const std::uint32_t* rrev1, std::uint32_t left0, std::uint32_t left1,

@@ -71,7 +71,7 @@ void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_
                         const std::uint16_t* minq, const std::uint16_t* p2, std::uint16_t p1, int w,
                         std::uint16_t* const* out, std::uint16_t* mins, std::uint16_t* sum);
 
-// --- paths in 8 bits (the narrow sweep, narrow_sweep.cpp) ---------------
+// --- paths in 8 bits (the byte sweep, byte_sweep.cpp) ---------------
 // One pixel's step of a sweep's four paths with 8-bit values, each path a
 // group of g = 8 or 16 lanes (a window g wide). pred (4 g bytes): group j
 // holds path j's predecessor entry, 255 standing for +inf; shift[j] =
@@ -80,24 +80,24 @@ void pixel_paths_scalar(int paths, const std::uint16_t* cost, const std::uint16_
 // 0 <= i < g, else 255 (all saturating):
 //   out_j[k] = cost[k] + (min(q_j(k+s), q_j(k+s-1) + p1, q_j(k+s+1) + p1,
 //              m_j + p2_j) - m_j),   sum[k] = sum over j of out_j[k] (16 bits).
-// Where the largest cost + 2 P2 stays below 255 (narrow_paths_fit), this is
+// Where the largest cost + 2 P2 stays below 255 (byte_paths_fit), this is
 // pixel_paths of four paths with every value of 255 or more read as 255,
 // and a predecessor entry of all +inf as a path start
-// (Kernels.NarrowPixelIsPixelPathsBelow255 holds the two together).
-void narrow_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+// (Kernels.BytePixelIsPixelPathsBelow255 holds the two together).
+void byte_pixel(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                   const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
-void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+void byte_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                          const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum);
 
-// --- a row's step inputs (the narrow sweep) ------------------------------
-// What narrow_pixel takes besides the paths, for every pixel of a row of a
+// --- a row's step inputs (the byte sweep) ------------------------------
+// What byte_pixel takes besides the paths, for every pixel of a row of a
 // sweep in direction dir (+1: left to right and top down): group j < 3's
 // predecessor is pixel clamp(x - 1 + j) of the previous row, group 3's
 // pixel clamp(x - dir) of this row (clamped to [0, width)). Byte j of
 // shifts[x] = lo[x] - lo of group j's predecessor, saturated to int8 (a
 // shift past the window reads +inf on every lane already); byte j of
 // p2s[x] = p2_by_step[img[x] - img of that predecessor] (the matcher's
-// table, indexed -255..255; narrow sweeps have P2 < 255). On a sweep's
+// table, indexed -255..255; byte sweeps have P2 < 255). On a sweep's
 // first row, lo_prev = lo and img_prev = img.
 // The shifts of four predecessors as step_inputs packs them: a byte each,
 // saturated to int8.

@@ -94,7 +94,7 @@ void right_min_scalar(const std::uint16_t* s, int w, int begin, int end, int lo,
   }
 }
 
-void narrow_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
+void byte_pixel_scalar(int g, const std::uint8_t* pred, const int* shift, const std::uint8_t* p2, std::uint8_t p1,
                          const std::uint8_t* cost, std::uint8_t* out, std::uint16_t* sum) {
   auto sat = [](int v) { return static_cast<std::uint8_t>(v > 255 ? 255 : v); };
   for (int k = 0; k < g; ++k) sum[k] = 0;

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "sgm_internal.hpp"
-#include "sw/core/image/error.hpp"
+#include "sw/core/error.hpp"
 #include "sw/core/util/large_buffer.hpp"
 
 #undef HWY_TARGET_INCLUDE
@@ -189,9 +189,9 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   c.stored = &stored;
   c.out = &disp;
   const bool slots = p.slot_sweep && detail::slot_width(win) > 0;
-  const bool narrow = narrow_paths_apply(p, win);
+  const bool bytes = byte_paths_apply(p, win);
   std::vector<std::atomic<std::uint8_t>> costs_ready(static_cast<std::size_t>(win.height));
-  if (p.shared_costs && narrow) {
+  if (p.shared_costs && bytes) {
     if (ws.costs.size() < win.total() + kern::kChunk) ws.costs = LargeBuffer<std::uint8_t>(win.total() + kern::kChunk);
     c.costs = ws.costs.data();
     c.costs_ready = &costs_ready;
@@ -201,8 +201,8 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
   ex.run(std::max(2, ex.concurrency()), [&](int k) {
     if (k >= 2)
       HWY_DYNAMIC_DISPATCH(detail::Select)(c);
-    else if (narrow)
-      detail::narrow_sweep(c, k == 0 ? +1 : -1);
+    else if (bytes)
+      detail::byte_sweep(c, k == 0 ? +1 : -1);
     else if (slots)
       detail::slot_sweep(c, k == 0 ? +1 : -1);
     else

@@ -128,9 +128,9 @@ struct SweepContext {
   std::vector<std::atomic<std::uint8_t>>* stored;   // per row: first sweep's sums are in the volume
   SelectQueue* queue;
   Disparity* out;
-  // The table as a formula, for the narrow sweep's vectors (P2Formula).
+  // The table as a formula, for the byte sweep's vectors (P2Formula).
   kern::P2Formula p2_formula;
-  // The narrow sweep's costs (SgmParams::shared_costs; else null), in
+  // The byte sweep's costs (SgmParams::shared_costs; else null), in
   // headroom bytes laid out like the volume: the first sweep to reach a
   // row stores them, the second reads them once costs_ready is set (a
   // second that arrives before that, where the sweeps meet, computes its
@@ -171,8 +171,8 @@ inline int slot_width(const DisparityWindows& win) {
 // per-pixel bookkeeping.
 void slot_sweep(const SweepContext& c, int dir);
 
-// The 8-bit sweep (narrow_sweep.cpp) for the levels narrow_paths_apply
+// The 8-bit sweep (byte_sweep.cpp) for the levels byte_paths_apply
 // admits; it gives the slot sweep's bits.
-void narrow_sweep(const SweepContext& c, int dir);
+void byte_sweep(const SweepContext& c, int dir);
 
 }  // namespace sw::core::detail

@@ -35,7 +35,7 @@ struct SgmParams {
   // defaults: 24 + 172): the same bits, ~30 % less time at full
   // resolution (docs/disparity.md); false keeps
   // 16 bits (the tests compare the two).
-  bool narrow_paths = true;
+  bool byte_paths = true;
   // In 8 bits, the first sweep to reach a row keeps its matching costs for
   // the second (a cost volume of a byte a lane: 12.7 MB at 1.6 MP): the
   // same bits, the costs computed once instead of twice; false makes each
@@ -55,13 +55,13 @@ using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milli
 // every few seconds does not fault in a fresh cost volume each time.
 struct SgmWorkspace {
   LargeBuffer<std::uint16_t> volume;  // the path sums
-  LargeBuffer<std::uint8_t> costs;    // the narrow sweep's shared costs (SgmParams::shared_costs)
+  LargeBuffer<std::uint8_t> costs;    // the byte sweep's shared costs (SgmParams::shared_costs)
 };
 
-// Whether sgm_match keeps this level's path values in 8 bits: narrow_paths
+// Whether sgm_match keeps this level's path values in 8 bits: byte_paths
 // and slot_sweep set, 8 paths, windows all 8 or 16 wide, the largest cost
 // + 2 P2 below 255 (32 a census word), and a SIMD target.
-[[nodiscard]] bool narrow_paths_apply(const SgmParams& p, const DisparityWindows& windows);
+[[nodiscard]] bool byte_paths_apply(const SgmParams& p, const DisparityWindows& windows);
 
 // One pyramid level. Returns the left disparity (+inf where invalid).
 [[nodiscard]] Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& windows,
