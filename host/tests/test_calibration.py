@@ -19,7 +19,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 CHESS = ROOT / "tests" / "data" / "calib" / "chessboard_9x6"
 N_VIEWS = 15
 
-# Acceptance 2 of the host-tools issue.
+# The calibration targets (docs/host-tools.md): focal length and baseline to 0.2 %, principal point to
+# 1 px, rotation to 0.05 deg.
 F_REL, PP_PX, B_REL, ROT_DEG = 0.002, 1.0, 0.002, 0.05
 
 

@@ -3,7 +3,7 @@
 Middlebury pairs with their published ground truth and masks, and planes
 rendered by stereoweigh.sim with exactly known disparity. The x86-64 binary
 and the aarch64 binary (under qemu-aarch64, the box's NEON path) must both
-meet the accuracy targets of the disparity issue and agree bit for bit.
+meet the accuracy targets (docs/disparity.md) and agree bit for bit.
 """
 
 import json
@@ -19,7 +19,7 @@ from stereoweigh.sim.stereo_pair import plane, render_pair
 from stereoweigh.stereo.metrics import score
 from stereoweigh.stereo.pfm import read_pfm
 
-# bad-2 on non-occluded pixels, missing counted as bad (issue 3, point 1)
+# bad-2 on non-occluded pixels, missing counted as bad: the accuracy targets (docs/disparity.md)
 TARGETS = {"cones": 4.5, "teddy": 7.5, "tsukuba": 4.0, "venus": 2.0}
 MIN_DENSITY = 95.0
 

@@ -158,7 +158,7 @@ TEST(ParamStore, AnInvalidSetIsRefusedAndTheOldOneStays) {
   fs::remove_all(d);
 }
 
-// Acceptance 1: a kill at every write and fsync boundary of a commit (and of
+// A kill at every write and fsync boundary of a commit (and of
 // a confirm), and a truncation of the last record at every byte offset.
 TEST(ParamStore, PowerCutAtEveryBoundaryLeavesExactlyTheOldOrTheNewSet) {
   const fs::path probe = fresh_dir("probe");

@@ -6,8 +6,8 @@ installation (stereoweigh.sim.random_scene: every sensor size, rigs of
 stereoweighd, and beside it with a plain OpenCV pipeline as the peer
 (cv2.stereoRectify, StereoSGBM 3WAY with a 5x5 block, depth difference to
 the tare per pixel, region where it exceeds 3 robust sigmas of the empty
-floor, the same frustum integral). Prints per scene and the figures the
-issue asks for: median and worst |volume error| of the results published
+floor, the same frustum integral). Prints per scene and the acceptance
+figures (docs/volume.md): median and worst |volume error| of the results published
 as valid, how many errors the reported U (k = 2) covers, camera height.
 """
 

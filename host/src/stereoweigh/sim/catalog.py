@@ -1,6 +1,6 @@
 """The named scenes that the volume tests, the benchmarks and the demo use.
 
-They span what the volume issue asks for: camera heights 0.8-2.5 m,
+They span the box's working range: camera heights 0.8-2.5 m,
 baselines 0.06-0.15 m, volumes from 3 litres to 2 m^3, flat floors and
 hoppers, tilted mounts, the weighing paper's lab geometry (1 m, f ~ 1125 px,
 B ~ 0.12 m, 3-8 litres) and a small heap on a large empty floor. The camera
