@@ -26,6 +26,7 @@ add_library(sw_core STATIC
   src/stereo/row_scan.cpp
   src/stereo/sgm.cpp
   src/stereo/slot_sweep.cpp
+  src/stereo/slot_sweep_coarse.cpp
   src/stereo/windows.cpp
   src/stereo/windows_rows.cpp
 )
@@ -39,10 +40,17 @@ target_link_libraries(sw_core
 # can hold each compiled kernel against its scalar twin on every path a CPU
 # might take. AVX3_DL (Ice Lake and later: native 16/32-bit popcount for the
 # census cost) is opt-in in Highway 1.0.3. Not compiled, each target costing
-# about a sixth of the build's time in the three sweep files (slot_sweep.cpp
-# alone took four minutes for six x86 targets): SSSE3, SSE4 and AVX3 on x86
+# about a sixth of the build's time in the sweep files: SSSE3, SSE4 and AVX3 on x86
 # (the box is aarch64; an x86 host without AVX3_DL runs AVX2, one without
 # AVX2 the scalar baseline), and on aarch64 the fixed-length SVE_256 and SVE2_128 (server
 # cores; SVE and SVE2 run on them, and the box's Cortex-A76 runs NEON).
 target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL
   "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE_256|HWY_SVE2_128)")
+# The slot sweep in two files, so that the two cores of a build share it
+# (at -O3 in one file it was the longest step of the build on both
+# architectures: 162 s of CPU on x86-64 for five targets). Its widths 8 and
+# 16 at -O2 (48 s against 76 s): with the default settings the finer levels
+# take the byte sweep, and only 4 paths or --wide-paths run them. Widths 32
+# and 48 (a coarsest level, run every match) keep -O3: at -O2 the coarsest
+# level of the 1.6 MP pair took 3.4-6.1 ms against 1.8-2.9 ms.
+set_source_files_properties(src/stereo/slot_sweep.cpp PROPERTIES COMPILE_OPTIONS -O2)

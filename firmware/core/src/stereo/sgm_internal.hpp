@@ -170,6 +170,8 @@ inline int slot_width(const DisparityWindows& win) {
 // (slot_sweep.cpp); the same sums and winners as the general one, with less
 // per-pixel bookkeeping.
 void slot_sweep(const SweepContext& c, int dir);
+// Its widths 32 and 48 (slot_sweep_coarse.cpp), called by slot_sweep.
+void slot_sweep_coarse(const SweepContext& c, int dir);
 
 // The 8-bit sweep (byte_sweep.cpp) for the levels byte_paths_apply
 // admits; it gives the slot sweep's bits.
