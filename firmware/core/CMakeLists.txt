@@ -53,4 +53,6 @@ target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_A
 # take the byte sweep, and only 4 paths or --wide-paths run them. Widths 32
 # and 48 (a coarsest level, run every match) keep -O3: at -O2 the coarsest
 # level of the 1.6 MP pair took 3.4-6.1 ms against 1.8-2.9 ms.
-set_source_files_properties(src/stereo/slot_sweep.cpp PROPERTIES COMPILE_OPTIONS -O2)
+# Release only: a Debug build (the sanitizers') keeps -O0, since -O2 with
+# ASan took that file over ten minutes to compile.
+set_source_files_properties(src/stereo/slot_sweep.cpp PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O2>)
