@@ -32,6 +32,7 @@ import pytest
 
 from conftest import ROOT
 from stereoweigh.sim import random_scene
+from stereoweigh.sim.once import made_once
 
 OUT = ROOT / "build" / "random-box"
 N = int(os.environ.get("SW_RANDOM_SCENE_COUNT", "6"))
@@ -45,10 +46,8 @@ def seeds():
 
 
 def render(seed):
-    d = OUT / f"seed-{seed}"
-    if not (d / "truth.json").exists():
-        random_scene.generate_random(seed, d, ss=RAYS_PER_PIXEL_SIDE, sensors=TEST_SENSORS)
-    return d
+    return made_once(OUT / f"seed-{seed}",
+                     lambda d: random_scene.generate_random(seed, d, ss=RAYS_PER_PIXEL_SIDE, sensors=TEST_SENSORS))
 
 
 @pytest.fixture(scope="module")

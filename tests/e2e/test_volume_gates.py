@@ -22,6 +22,7 @@ import pytest
 from conftest import ROOT
 from stereoweigh import modbus_map as mm
 from stereoweigh.sim import catalog, random_scene
+from stereoweigh.sim.once import made_once
 from stereoweigh.transport.modbus import ModbusBox
 from test_appliance import Daemon, wait_for
 
@@ -39,10 +40,7 @@ def measure(daemon, scene, *extra):
 def band_scene():
     seed = int(os.environ.get("SW_BAND_SEED", secrets.randbelow(2**31)))
     print(f"\nband scene seed: SW_BAND_SEED={seed}")
-    d = OUT / f"band-{seed}"
-    if not (d / "truth.json").exists():
-        random_scene.generate_band(seed, d)
-    return d
+    return made_once(OUT / f"band-{seed}", lambda d: random_scene.generate_band(seed, d))
 
 
 def test_a_pile_half_in_the_band_is_flagged_and_its_measurable_part_measured(daemon, band_scene):

@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 
+#include "draws.hpp"
 #include "sw/core/error.hpp"
 #include "sw/core/image/pfm.hpp"
 #include "sw/core/image/png_io.hpp"
@@ -16,6 +17,13 @@
 
 namespace sw::core {
 namespace {
+
+// Both census windows in Release; the 5x5 alone under the sanitizers for
+// the slot and byte sweeps' bit-equality cases (each took about a minute
+// and a half there with both; the sweeps lay out their memory alike for
+// both windows). SharedCostsGiveTheSameBits keeps both everywhere: the
+// 9x7's census and cost rows run under the sanitizers there.
+std::vector<CensusWindow> census_windows() { return test::draws({CensusWindow::k5x5, CensusWindow::k9x7}); }
 
 const std::string kData = SW_TEST_DATA;
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -101,7 +109,7 @@ TEST(Matcher, SlotSweepGivesTheGeneralSweepsBits) {
   for (const Case& k : {Case{"cones", 79, 48.0}, Case{"tsukuba", 15, 16.0}, Case{"tsukuba", 31, 32.0}}) {
     const Pair c = load(k.scene);
     for (int paths : {8, 4})
-      for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
+      for (CensusWindow cw : census_windows()) {
         MatcherParams p = cones_params();
         p.max_disp = k.max_disp;
         p.sgm.paths = paths;
@@ -137,7 +145,7 @@ TEST(Matcher, ByteSweepGivesTheSlotSweepsBits) {
   };
   for (const Case& k : {Case{"cones", 0, 63}, Case{"teddy", 0, 63}, Case{"cones", 20, 63}, Case{"tsukuba", 0, 15}}) {
     const Pair c = load(k.scene);
-    for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
+    for (CensusWindow cw : census_windows()) {
       MatcherParams p = cones_params();
       p.min_disp = k.min_disp;
       p.max_disp = k.max_disp;

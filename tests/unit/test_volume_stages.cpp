@@ -16,8 +16,6 @@
 namespace sw::core {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
-
 Rectification rig(int W, int H, double f, double B) {
   Rectification r;
   r.width = W;

@@ -98,25 +98,24 @@ struct SceneImages {
 // failure is the lowest-numbered task's, as a serial read would report.
 SceneImages read_scene(const fs::path& scene, const Options& o, const core::StereoCalibration& calib, ThreadPool& pool) {
   SceneImages in;
-  auto& [key, stored, ll, lr, tl, tr] = in;
   const fs::path load_dir = scene / "load", tare_dir = scene / "tare";
   pool.run(4, [&](int k) {
     switch (k) {
       case 0:
-        key = stored_tare_key(scene);
-        if (!o.fresh_tare) stored = load_stored_tare(scene, key, calib.width, calib.height);
+        in.key = stored_tare_key(scene);
+        if (!o.fresh_tare) in.stored = load_stored_tare(scene, in.key, calib.width, calib.height);
         break;
-      case 1: ll = load_image(load_dir / "left.png"); break;
-      case 2: lr = load_image(load_dir / "right.png"); break;
-      default: tl = load_image(tare_dir / "left.png"); break;
+      case 1: in.ll = load_image(load_dir / "left.png"); break;
+      case 2: in.lr = load_image(load_dir / "right.png"); break;
+      default: in.tl = load_image(tare_dir / "left.png"); break;
     }
   });
-  if (lr.width() != ll.width() || lr.height() != ll.height())
+  if (in.lr.width() != in.ll.width() || in.lr.height() != in.ll.height())
     throw core::Error(core::ErrorCode::kSizeMismatch, "the load images of the scene differ in size");
-  if (!stored) {
-    tr = load_image(tare_dir / "right.png");
-    for (const core::Gray8* g : {&tr, &ll, &lr})
-      if (g->width() != tl.width() || g->height() != tl.height())
+  if (!in.stored) {
+    in.tr = load_image(tare_dir / "right.png");
+    for (const core::Gray8* g : {&in.tr, &in.ll, &in.lr})
+      if (g->width() != in.tl.width() || g->height() != in.tl.height())
         throw core::Error(core::ErrorCode::kSizeMismatch, "the four images of the scene differ in size");
   }
   return in;

@@ -153,13 +153,13 @@ Eigen::Vector3d ray_of(const Rectification& rect, int x, int y) {
 // the walls lies all above a small bottom), kRefits times on every
 // kRefitStride-th point (each refit takes the plane further off the walls;
 // three left a bottom 2.12 m away 0.5 % high, eight 0.13 %), and kept when it
-// stays within kLowerPlaneDeg of parallel (a hopper's bottom is built
+// stays within 5 degrees of parallel (a hopper's bottom is built
 // parallel to its rim). Repeated while one is found. A free RANSAC fit of
 // the lower plane was rejected: its candidates come from local triples
 // whose normals scatter by degrees at a far bottom's noise, and the one that
 // collected most points leaned into the foot of a wall (a hopper's bottom
 // 2.07 m away read 1.3 cm high, 3 degrees off).
-constexpr double kLowerPlaneShare = 0.02, kLowerPlaneDeg = 5.0;
+constexpr double kLowerPlaneShare = 0.02;
 constexpr double kLowerPlaneCos = 0.99619469809174553;  // cos 5 degrees (a literal: libm's last bit differs by platform)
 constexpr int kRefits = 8;
 constexpr std::size_t kRefitStride = 4;  // the refits on every 4th point: ~100k at 1.6 MP
@@ -188,7 +188,7 @@ void lowest_plane(const std::vector<Eigen::Vector3d>& pts, const PlaneFitParams&
   std::vector<Eigen::Vector3d> sub;
   for (std::size_t i = 0; i < pts.size(); i += kRefitStride) sub.push_back(pts[i]);
   const double need = kLowerPlaneShare * static_cast<double>(pts.size()), band = pp.inlier_m;
-  const Eigen::Vector3d best_n = plane.n;  // every lower plane within kLowerPlaneDeg of the best one, not of the last
+  const Eigen::Vector3d best_n = plane.n;  // every lower plane within 5 degrees of the best one, not of the last
   for (int level = 0; level < 3; ++level) {
     // points under the plane, but not further under it than the camera is above it
     std::vector<double> h;

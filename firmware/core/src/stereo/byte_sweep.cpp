@@ -118,9 +118,10 @@ void ByteRows(const SweepContext& c, int dir) {
       const auto xs = static_cast<std::size_t>(x);
       lprev = kn::BytePixel<G>(d, prv + kSlot * xs, lprev, shifts[xs], p2s[xs], vp1, row_cost + xs * G, step,
                                  sum_row + xs * G);
-      // group j is read by pixel x + 1 - j of the next row
+      // group j is read by pixel x + 1 - j of the next row (slot -1, before
+      // pixel 0, is the buffer's leading kSlot: a signed offset)
       for (int j = 0; j < 3; ++j)
-        std::memcpy(cur + kSlot * static_cast<std::size_t>(x + 1 - j) + static_cast<std::size_t>(j) * G, step + j * G, G);
+        std::memcpy(cur + static_cast<std::ptrdiff_t>(kSlot) * (x + 1 - j) + static_cast<std::ptrdiff_t>(j * G), step + j * G, G);
     }
     FinishRow(c, dir > 0 ? 0 : 1, y, first, sums.data(), row_len, scratch);
   }

@@ -17,6 +17,7 @@ import math
 import pathlib
 from dataclasses import asdict, replace
 
+from .once import made_once
 from .scene import Rig, SceneSpec, generate
 
 W, H = 720, 576  # small enough for the tests to render fast
@@ -97,10 +98,7 @@ def scene_dir(root: pathlib.Path, name: str, spec: SceneSpec, ss: int) -> pathli
 def ensure(root: pathlib.Path, name: str, ss: int = 2) -> pathlib.Path:
     """The scene's folder, rendered once and cached under `root` (a build directory)."""
     spec = {**scenes(), **check_scenes()}[name]
-    d = scene_dir(root, name, spec, ss)
-    if not (d / "truth.json").exists():
-        generate(spec, d, ss=ss)
-    return d
+    return made_once(scene_dir(root, name, spec, ss), lambda d: generate(spec, d, ss=ss))
 
 
 def ensure_all(root: pathlib.Path) -> list[pathlib.Path]:
