@@ -7,7 +7,6 @@ Printed: those two against their targets, a printed chessboard's principal point
 undistortion map, which the acceptance run does not meet on every rig (docs/host-tools.md)."""
 
 import os
-import secrets
 
 import pytest
 
@@ -22,13 +21,11 @@ F_PCT, B_PCT, ROT_DEG, PP_PX = 0.2, 0.2, 0.05, 1.0  # the targets
 GUARD = 2.0  # rotation and ChArUco principal point: held to GUARD x their targets
 
 
-def _seeds(kind, n):
-    given = os.environ.get(f"SW_CALIB_{kind.upper()}_SEEDS", "").split()
-    return [int(s) for s in given] if given else [secrets.randbelow(2**31) for _ in range(n)]
+def _seeds(kind):  # drawn by conftest.py, or given to replay a run
+    return [int(s) for s in os.environ[f"SW_CALIB_{kind.upper()}_SEEDS"].split()]
 
 
-@pytest.mark.parametrize("kind, seed", [("charuco", s) for s in _seeds("charuco", 2)] +
-                         [("chessboard", s) for s in _seeds("chessboard", 1)])
+@pytest.mark.parametrize("kind, seed", [(kind, s) for kind in ("charuco", "chessboard") for s in _seeds(kind)])
 def test_a_random_rig_meets_the_calibration_targets(kind, seed):
     print(f"\nrandom {kind} rig: SW_CALIB_{kind.upper()}_SEEDS={seed}")
     rig, spec, deform = random_rig(seed, kind)
