@@ -94,6 +94,26 @@ TEST(Matcher, RecoveryDoesNotDependOnThreadCount) {
   EXPECT_TRUE(same_bits(match(c.l, c.r, p, reversed).disp, ref.disp)) << "tasks last first";
 }
 
+// The recovery judges on the 5x5 census, which the full-resolution level
+// hands over; a matcher on the 9x7 computes the 5x5 for it, and a 9x7 census
+// handed to the recovery itself is refused.
+TEST(Matcher, RecoveryJudgesOnTheFiveByFiveCensusWhateverTheMatcherUses) {
+  const Pair c = load("cones");
+  MatcherParams p = cones_params();
+  p.recover.enabled = true;
+  p.sgm.census = CensusWindow::k9x7;
+  SerialExecutor serial;
+  EXPECT_GT(match(c.l, c.r, p, serial).recovered, 0);
+  Disparity d(c.l.width(), c.l.height());
+  try {
+    (void)recover_thin_structures(census(c.l, CensusWindow::k9x7), census(c.r, CensusWindow::k9x7), 0, 63, p.recover,
+                                  serial, d);
+    ADD_FAILURE() << "a 9x7 census was taken";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidArgument);
+  }
+}
+
 // The slot sweep (levels whose windows are all 16, 32 or 48 wide) and the
 // general sweep compute the same sums, so the same maps: cones to 79 (its
 // coarsest level, range 0..39, through three-chunk slots, the fine one

@@ -65,6 +65,10 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
   }
   r.times.emplace_back("pyramid", ms_since(t0));
 
+  // The recovery judges on the full-resolution level's census when that is
+  // the 5x5 (one level searched the whole range: nothing was lost).
+  const bool recover = p.recover.enabled && levels > 1;
+  CensusPair census0;
   Disparity coarse;
   for (int l = levels - 1; l >= 0; --l) {
     const int W = L[static_cast<std::size_t>(l)]->width(), H = L[static_cast<std::size_t>(l)]->height();
@@ -82,7 +86,9 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     r.times.emplace_back(tag + "windows", ms_since(t0));
     r.levels.push_back({W, H, lo, hi, win.total(), static_cast<double>(win.total()) / (static_cast<double>(W) * H)});
     StageTimes st;
-    Disparity d = sgm_match(*L[static_cast<std::size_t>(l)], *R[static_cast<std::size_t>(l)], win, p.sgm, ex, &st, workspace);
+    CensusPair* keep = recover && l == 0 && p.sgm.census == CensusWindow::k5x5 ? &census0 : nullptr;
+    Disparity d =
+        sgm_match(*L[static_cast<std::size_t>(l)], *R[static_cast<std::size_t>(l)], win, p.sgm, ex, &st, workspace, keep);
     for (auto& [name, ms] : st) r.times.emplace_back(tag + name, ms);
     t0 = Clock::now();
     const int speckle = l == 0 ? p.speckle_size : p.coarse_speckle_size >> (2 * l);
@@ -91,9 +97,12 @@ MatchResult match(const Gray8& left, const Gray8& right, const MatcherParams& p,
     r.times.emplace_back(tag + "speckle", ms_since(t0));
     coarse = std::move(d);
   }
-  if (p.recover.enabled && levels > 1) {  // one level searched the whole range: nothing was lost
+  if (recover) {
     t0 = Clock::now();
-    r.recovered = recover_thin_structures(left, right, p.min_disp, p.max_disp, p.recover, ex, coarse);
+    if (census0.left.w[0].width() != left.width())  // not handed over: another census at full resolution
+      ex.run(2, [&](int k) { (k == 0 ? census0.left : census0.right) = census(k == 0 ? left : right, CensusWindow::k5x5); });
+    r.recovered = recover_thin_structures(census0.left, census0.right, p.min_disp, p.max_disp, p.recover, ex, coarse,
+                                          workspace ? &workspace->recover : nullptr);
     r.times.emplace_back("recover", ms_since(t0));
   }
   if (p.refine) {

@@ -158,7 +158,7 @@ void validate(const SgmParams& p) {
 }
 
 Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& win, const SgmParams& p,
-                    Executor& ex, StageTimes* times, SgmWorkspace* workspace) {
+                    Executor& ex, StageTimes* times, SgmWorkspace* workspace, CensusPair* census_out) {
   validate(p);
   if (left.width() != right.width() || left.height() != right.height())
     throw Error(ErrorCode::kSizeMismatch, "left and right images differ in size");
@@ -209,6 +209,7 @@ Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindow
       HWY_DYNAMIC_DISPATCH(detail::Sweep)(c, k == 0 ? +1 : -1);
   });
   if (times) times->emplace_back("aggregate+select", ms_since(t0));
+  if (census_out) *census_out = {std::move(cl), std::move(cr)};
   return disp;
 }
 

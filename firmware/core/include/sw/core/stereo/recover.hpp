@@ -16,9 +16,14 @@
 // follows the suspects and the peaks, not the range; every step is in
 // integers, so the result is the same on every architecture and executor.
 //
-// Off by default: at 1.6 MP it costs about 25 ms on top of a 62 ms match
-// (docs/disparity.md), which the speed target cannot carry yet.
+// Off by default: at 1.6 MP it costs 12-13 ms on top of a 50-60 ms match
+// (docs/disparity.md), which the speed target against OpenCV's 3WAY
+// cannot carry yet.
+#include <cstdint>
+#include <vector>
+
 #include "sw/core/image/plane.hpp"
+#include "sw/core/stereo/census.hpp"
 #include "sw/core/util/executor.hpp"
 
 namespace sw::core {
@@ -43,10 +48,21 @@ struct RecoverParams {
   int passes = 2;           // the second pass sees the first one's peaks
 };
 
+// Per-pixel memory the recovery keeps between calls, so that a box
+// matching every few seconds does not clear 4 bytes a pixel each time: at
+// rest every forward find is -1 and every flag 0, as each call leaves them.
+struct RecoverWorkspace {
+  std::vector<std::int16_t> fwd;
+  std::vector<std::uint8_t> agree, confirmed;
+};
+
 // Replaces lost thin-structure disparities in `disp` (left view, full
-// resolution, +inf = invalid) with integer ones from [min_disp, max_disp];
-// returns how many pixels changed. The sub-pixel refinement comes after.
-int recover_thin_structures(const Gray8& left, const Gray8& right, int min_disp, int max_disp, const RecoverParams& p,
-                            Executor& ex, Disparity& disp);
+// resolution, +inf = invalid) with integer ones from [min_disp, max_disp],
+// judged on the 5x5 census images of the two views (the full-resolution
+// level's own: the matcher hands them over); returns how many pixels
+// changed. The sub-pixel refinement comes after. Throws
+// Error(kInvalidArgument) for another census.
+int recover_thin_structures(const CensusImage& left, const CensusImage& right, int min_disp, int max_disp,
+                            const RecoverParams& p, Executor& ex, Disparity& disp, RecoverWorkspace* workspace = nullptr);
 
 }  // namespace sw::core

@@ -9,6 +9,7 @@
 
 #include "sw/core/image/plane.hpp"
 #include "sw/core/stereo/census.hpp"
+#include "sw/core/stereo/recover.hpp"
 #include "sw/core/stereo/windows.hpp"
 #include "sw/core/util/executor.hpp"
 #include "sw/core/util/large_buffer.hpp"
@@ -56,6 +57,7 @@ using StageTimes = std::vector<std::pair<std::string, double>>;  // stage, milli
 struct SgmWorkspace {
   LargeBuffer<std::uint16_t> volume;  // the path sums
   LargeBuffer<std::uint8_t> costs;    // the byte sweep's shared costs (SgmParams::shared_costs)
+  RecoverWorkspace recover;           // the thin-structure recovery's (recover.hpp)
 };
 
 // Whether sgm_match keeps this level's path values in 8 bits: byte_paths
@@ -63,9 +65,16 @@ struct SgmWorkspace {
 // + 2 P2 below 255 (32 a census word), and a SIMD target.
 [[nodiscard]] bool byte_paths_apply(const SgmParams& p, const DisparityWindows& windows);
 
+// The census images of a level's two views.
+struct CensusPair {
+  CensusImage left, right;
+};
+
 // One pyramid level. Returns the left disparity (+inf where invalid).
+// `census` (optional) receives the level's census images (the
+// thin-structure recovery judges on them).
 [[nodiscard]] Disparity sgm_match(const Gray8& left, const Gray8& right, const DisparityWindows& windows,
                                   const SgmParams& params, Executor& ex, StageTimes* times = nullptr,
-                                  SgmWorkspace* workspace = nullptr);
+                                  SgmWorkspace* workspace = nullptr, CensusPair* census = nullptr);
 
 }  // namespace sw::core
