@@ -43,15 +43,10 @@ add_test(NAME version_reports_arch_and_simd COMMAND stereoweighd --version)
 set_tests_properties(version_reports_arch_and_simd PROPERTIES
   PASS_REGULAR_EXPRESSION "${sw_expect_arch}" LABELS "unit;cli")
 
-# qemu's default "max" CPU has SVE2: run the kernel tests there too, so the
-# SVE targets Highway compiles are held against the scalar twins as well
-# (the box itself runs NEON, tested above with -cpu cortex-a76). Not the two
-# cost kernels: on SVE they write past the window's last lane (harmless in
-# the matcher, whose cost rows are padded, but a broken contract; see
-# docs/disparity.md).
+# qemu's default "max" CPU has SVE2, which no target of the build uses
+# (firmware/core/CMakeLists.txt): the dispatcher must pick NEON there too.
 if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
-  add_test(NAME kernels_on_qemu_max_cpu
-           COMMAND qemu-aarch64 -cpu max $<TARGET_FILE:sw_unit_tests>
-                   --gtest_filter=Census.*:SimdTarget.*:Kernels.*-Kernels.CostWindowMatchesScalar:Kernels.CostFullMatchesScalar)
-  set_tests_properties(kernels_on_qemu_max_cpu PROPERTIES LABELS unit)
+  add_test(NAME simd_target_on_qemu_max_cpu
+           COMMAND qemu-aarch64 -cpu max $<TARGET_FILE:sw_unit_tests> --gtest_filter=SimdTarget.*)
+  set_tests_properties(simd_target_on_qemu_max_cpu PROPERTIES LABELS unit)
 endif()

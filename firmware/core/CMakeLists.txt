@@ -42,10 +42,13 @@ target_link_libraries(sw_core
 # census cost) is opt-in in Highway 1.0.3. Not compiled, each target costing
 # about a sixth of the build's time in the sweep files: SSSE3, SSE4 and AVX3 on x86
 # (the box is aarch64; an x86 host without AVX3_DL runs AVX2, one without
-# AVX2 the scalar baseline), and on aarch64 the fixed-length SVE_256 and SVE2_128 (server
-# cores; SVE and SVE2 run on them, and the box's Cortex-A76 runs NEON).
+# AVX2 the scalar baseline), and on aarch64 every SVE target (SVE, SVE2 and
+# their fixed-length forms): the box's Cortex-A76 (and the A72 before it)
+# has none, the ARM servers that have one run NEON as well, and the two
+# that were compiled took half of the aarch64 build's time in the sweep
+# files.
 target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL
-  "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE_256|HWY_SVE2_128)")
+  "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)")
 # The slot sweep in two files, so that the two cores of a build share it
 # (at -O3 in one file it was the longest step of the build on both
 # architectures: 162 s of CPU on x86-64 for five targets). Its widths 8 and

@@ -1,6 +1,6 @@
 // Every SIMD kernel of the matcher against its scalar twin, bit for bit, on
-// random inputs, for every target this CPU can run (on aarch64 under qemu:
-// NEON with -cpu cortex-a76, SVE/SVE2 with -cpu max).
+// random inputs, for every target this CPU can run (x86-64: AVX2, AVX3_DL
+// and the scalar baseline; aarch64 under qemu: NEON and the baseline).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -243,7 +243,7 @@ TEST(Matcher, AReusedWorkspaceGivesTheBitsOfAFreshOne) {
 }
 
 // The whole pipeline, not only each kernel, gives the same bits on every
-// SIMD target this CPU runs (x86: AVX2, AVX3_DL; under qemu: NEON, SVE2).
+// SIMD target this CPU runs (x86: AVX2, AVX3_DL; under qemu: NEON).
 TEST(Matcher, EverySimdTargetGivesTheSameDisparityMap) {
   const Pair c = load("teddy");
   app::ThreadPool pool(2);

@@ -1,17 +1,12 @@
 #include <gtest/gtest.h>
 
-#if defined(__aarch64__)
-#include <asm/hwcap.h>
-#include <sys/auxv.h>
-#endif
-
 #include "sw/core/simd/targets.hpp"
 
 namespace sw::core::simd {
 namespace {
 
 // What the dispatcher should pick, derived from the CPU's own feature bits
-// (cpuid on x86, the kernel's HWCAP on aarch64), not from Highway.
+// (cpuid on x86; on aarch64 NEON is the only target), not from Highway.
 std::string expected_target() {
 #if defined(__x86_64__)
   // compiled on x86: AVX3_DL, AVX2 and the scalar baseline (firmware/core/CMakeLists.txt)
@@ -24,11 +19,7 @@ std::string expected_target() {
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma")) return "AVX2";
   return "SCALAR";
 #elif defined(__aarch64__)
-  const unsigned long hw2 = getauxval(AT_HWCAP2);
-  const unsigned long hw = getauxval(AT_HWCAP);
-  if (hw2 & HWCAP2_SVE2) return "SVE2";
-  if (hw & HWCAP_SVE) return "SVE";
-  return "NEON";
+  return "NEON";  // the only aarch64 target compiled (firmware/core/CMakeLists.txt), SVE CPU or not
 #else
   return "EMU128";
 #endif

@@ -1,7 +1,7 @@
 #pragma once
 // The portable SIMD layer is Google Highway (Debian's libhwy 1.0.3): every
 // hot kernel is one source compiled for each target of the architecture
-// (NEON/SVE/SVE2 on aarch64, AVX2/AVX3_DL on x86-64, plus the portable EMU128)
+// (NEON on aarch64, AVX2/AVX3_DL on x86-64, plus the portable EMU128)
 // and picked at run time for the CPU it runs on.
 #include <cstdint>
 #include <string>
