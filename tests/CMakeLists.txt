@@ -25,6 +25,7 @@ add_executable(sw_unit_tests
   unit/test_param_store.cpp
   unit/test_schema.cpp
   unit/test_protocol_vectors.cpp
+  unit/test_modbus_request.cpp
 )
 target_link_libraries(sw_unit_tests PRIVATE sw_core sw_hal sw_app GTest::gtest GTest::gtest_main sw_warnings sw_cold)
 target_compile_definitions(sw_unit_tests PRIVATE SW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

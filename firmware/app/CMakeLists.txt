@@ -43,6 +43,7 @@ add_library(sw_app STATIC
   src/cli/png_out.cpp
   src/cli/run_cmd.cpp
   src/cli/version_cmd.cpp
+  src/modbus/modbus_request.cpp
   src/modbus/modbus_server.cpp
   src/service_port/pictures.cpp
   src/service_port/service_handlers.cpp

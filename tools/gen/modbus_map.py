@@ -145,6 +145,7 @@ def docs(m):
     out += [f"| {b['bit']} | `{b['name']}` | {b['desc']} |" for b in m["inconsistency_bits"]]
     out += ["", "## Exceptions", "", "| code | name | when |", "| --- | --- | --- |"]
     out += [f"| {e['code']} | {e['name']} | {e['when']} |" for e in m["exceptions"]]
+    out += ["", "## The server", ""] + [f"- {line}" for line in m["server"]]
     return "\n".join(out) + "\n"
 
 

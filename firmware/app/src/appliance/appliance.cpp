@@ -49,7 +49,10 @@ int Appliance::run() {
   build_measurer();
   capture_ = std::make_unique<CaptureCycle>(*camera_, *lines_, *clock_, capture_of(set_));
   pub_.material_index = static_cast<std::uint16_t>(material_);
-  server_ = std::make_unique<ModbusServer>(c_.modbus_bind, c_.modbus_port, [this](int a, std::uint16_t v) { return on_write(a, v); });
+  const ModbusServer::Limits limits{c_.modbus_max_connections, std::chrono::milliseconds(c_.modbus_idle_timeout_ms),
+                                    std::chrono::milliseconds(c_.modbus_frame_timeout_ms)};
+  server_ = std::make_unique<ModbusServer>(c_.modbus_bind, c_.modbus_port, limits,
+                                           [this](int a, const std::vector<std::uint16_t>& v) { return on_write(a, v); });
   publish_status();  // the first client reads the real status (tare missing, sealed), not zeros
   if (const int code = open_ports()) return code;
   publish_status();

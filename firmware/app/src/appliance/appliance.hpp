@@ -71,8 +71,11 @@ class Appliance : public ApplianceHooks {
   int open_ports();                    // Modbus TCP and RTU, the service port
   void build_measurer();
   void apply_pending();
-  // Modbus thread (appliance_modbus.cpp): validate, queue, answer.
-  int on_write(int address, std::uint16_t v);
+  // Modbus threads (appliance_modbus.cpp): validate every register of a
+  // write, then queue or commit them all, and answer.
+  int on_write(int address, const std::vector<std::uint16_t>& values);
+  int check_register(int address, std::uint16_t v) const;  // under mu_
+  void take_register(int address, std::uint16_t v);        // under mu_
   int write_density(std::uint16_t v);
   // Loop thread (appliance_cycle.cpp).
   void publish_status();

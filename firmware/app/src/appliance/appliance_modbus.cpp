@@ -1,4 +1,4 @@
-// What a Modbus client may write (Modbus thread): commands and the
+// What a Modbus client may write (Modbus threads): commands and the
 // material are queued for the loop; a density commits a parameter set.
 #include "appliance/appliance.hpp"
 #include "appliance/params_apply.hpp"
@@ -7,27 +7,50 @@
 namespace sw::app {
 namespace mm = modbus_map;
 
-int Appliance::on_write(int address, std::uint16_t v) {
-  if (address == mm::kHr_density_kg_m3) return write_density(v);
-  std::lock_guard lk(mu_);
-  if (address == mm::kHr_command) {
-    if (v == mm::kCommand_trigger) {
-      trigger_ = true;
-    } else if (v == mm::kCommand_take_tare) {
-      if (measuring_) return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
-      tare_ = true;
-    } else if (v == mm::kCommand_clear_faults) {
-      clear_ = true;
-    } else {
-      return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+// A write is taken whole or not at all: every register is checked first
+// (under the lock, against the state the loop leaves), then the density,
+// the only one that can fail in the taking (the store), is committed, then
+// the others are queued. A register that the check refuses, or a density
+// the keeper refuses, leaves every register of the write as it was.
+int Appliance::on_write(int address, const std::vector<std::uint16_t>& values) {
+  int density = -1;
+  {
+    std::lock_guard lk(mu_);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      const int a = address + static_cast<int>(k);
+      if (a == mm::kHr_density_kg_m3) density = values[k];
+      else if (const int ex = check_register(a, values[k])) return ex;
     }
+  }
+  if (density >= 0)
+    if (const int ex = write_density(static_cast<std::uint16_t>(density))) return ex;
+  std::lock_guard lk(mu_);
+  for (std::size_t k = 0; k < values.size(); ++k)
+    if (const int a = address + static_cast<int>(k); a != mm::kHr_density_kg_m3) take_register(a, values[k]);
+  cv_.notify_all();
+  return 0;
+}
+
+int Appliance::check_register(int address, std::uint16_t v) const {
+  if (address == mm::kHr_command) {
+    if (v == mm::kCommand_take_tare && measuring_) return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
+    if (v != mm::kCommand_trigger && v != mm::kCommand_take_tare && v != mm::kCommand_clear_faults)
+      return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
   } else if (address == mm::kHr_material) {
     if (v < mm::kMaterialMin || v > mm::kMaterialMax) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
     if (measuring_) return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
+  }
+  return 0;
+}
+
+void Appliance::take_register(int address, std::uint16_t v) {
+  if (address == mm::kHr_command) {
+    trigger_ |= v == mm::kCommand_trigger;
+    tare_ |= v == mm::kCommand_take_tare;
+    clear_ |= v == mm::kCommand_clear_faults;
+  } else if (address == mm::kHr_material) {
     material_ = v;
   }
-  cv_.notify_all();
-  return 0;
 }
 
 // A density is part of the parameter set: writing it commits a new set,

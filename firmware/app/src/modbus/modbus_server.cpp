@@ -1,12 +1,17 @@
 #include "modbus/modbus_server.hpp"
 
-#include <sys/select.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
+#include "modbus/modbus_request.hpp"
 #include "modbus_map.hpp"
 #include "sw/version.hpp"
 
@@ -32,17 +37,41 @@ int parse_version(const char* v, int which) {
   return parts[which];
 }
 
+// Replies a client has not read, beyond which it is closed: a PLC reads
+// each reply before its next request, and 64 KB is some 300 replies of the
+// whole input map.
+constexpr std::size_t kMaxPending = 64 * 1024;
+constexpr int kListenBacklog = 16;
+// TCP keepalive: a PLC that lost power is found after 60 + 3 x 10 s.
+constexpr int kKeepIdleS = 60, kKeepIntervalS = 10, kKeepCount = 3;
+constexpr int kMaxPollWaitMs = 1000;  // also how soon stop() is noticed without the wake pipe
+
+void set_socket_options(int fd) {
+  const int on = 1, idle = kKeepIdleS, interval = kKeepIntervalS, count = kKeepCount;
+  (void)setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof on);
+  (void)setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle, sizeof idle);
+  (void)setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval, sizeof interval);
+  (void)setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &count, sizeof count);
+  (void)setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof on);
+}
+
+void copy_map(const modbus_mapping_t* from, modbus_mapping_t* to) {
+  std::copy_n(from->tab_registers, from->nb_registers, to->tab_registers);
+  std::copy_n(from->tab_input_registers, from->nb_input_registers, to->tab_input_registers);
+}
+
 }  // namespace
 
-ModbusServer::ModbusServer(std::string bind, int port, WriteHandler on_write)
-    : bind_(std::move(bind)), port_(port), on_write_(std::move(on_write)) {}
+ModbusServer::ModbusServer(std::string bind, int port, Limits limits, WriteHandler on_write)
+    : bind_(std::move(bind)), port_(port), limits_(limits), on_write_(std::move(on_write)) {}
 
 ModbusServer::~ModbusServer() { stop(); }
 
 bool ModbusServer::start(std::string& error) {
   ctx_ = modbus_new_tcp(bind_.c_str(), port_);
   map_ = modbus_mapping_new(0, 0, mm::kHoldingRegisters, mm::kInputRegisters);
-  if (!ctx_ || !map_) {
+  tcp_copy_ = modbus_mapping_new(0, 0, mm::kHoldingRegisters, mm::kInputRegisters);
+  if (!ctx_ || !map_ || !tcp_copy_) {
     error = "modbus: cannot allocate the context";
     return false;
   }
@@ -55,22 +84,27 @@ bool ModbusServer::start(std::string& error) {
   put_u16(ir, mm::kIr_map_version, mm::kMapVersion);
   put_f32(ir, mm::kIr_test_float, mm::kValue_test_float);
   if (has_initial_) publish(initial_);
-  listen_fd_ = modbus_tcp_listen(ctx_, 16);
+  listen_fd_ = modbus_tcp_listen(ctx_, kListenBacklog);
   if (listen_fd_ < 0) {
     error = "modbus: cannot listen on " + bind_ + ":" + std::to_string(port_) + ": " + modbus_strerror(errno);
     return false;
   }
-  if (pipe(wake_) != 0) {
-    error = "modbus: pipe failed";
+  if (pipe2(wake_, O_CLOEXEC) != 0 || socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, pair_) != 0) {
+    error = std::string("modbus: cannot make the server's pipes: ") + std::strerror(errno);
     return false;
   }
+  (void)fcntl(listen_fd_, F_SETFL, O_NONBLOCK);
+  (void)fcntl(pair_[1], F_SETFL, O_NONBLOCK);
+  modbus_set_socket(ctx_, pair_[0]);  // libmodbus writes every TCP reply there
+  spare_fd_ = open("/dev/null", O_RDONLY | O_CLOEXEC);
   thread_ = std::thread([this] { loop(); });
   return true;
 }
 
 bool ModbusServer::start_rtu(const Rtu& r, std::string& error) {
   rtu_ = modbus_new_rtu(r.device.c_str(), r.baud, r.parity, 8, r.stop_bits);
-  if (!rtu_) {
+  rtu_copy_ = modbus_mapping_new(0, 0, mm::kHoldingRegisters, mm::kInputRegisters);
+  if (!rtu_ || !rtu_copy_) {
     error = "modbus rtu: bad serial settings for " + r.device;
     return false;
   }
@@ -90,7 +124,11 @@ bool ModbusServer::start_rtu(const Rtu& r, std::string& error) {
 }
 
 void ModbusServer::rtu_loop() {
-  while (!stop_) serve(rtu_, -1);
+  std::uint8_t q[MODBUS_RTU_MAX_ADU_LENGTH];
+  while (!stop_) {
+    const int rc = modbus_receive(rtu_, q);
+    if (rc > 0) answer(rtu_, q, rc, false, rtu_copy_);
+  }
 }
 
 void ModbusServer::stop() {
@@ -105,15 +143,16 @@ void ModbusServer::stop() {
     modbus_free(rtu_);
     rtu_ = nullptr;
   }
-  if (listen_fd_ >= 0) close(listen_fd_);
-  listen_fd_ = -1;
-  for (int& fd : wake_)
-    if (fd >= 0) {
-      close(fd);
-      fd = -1;
+  for (int* fd : {&listen_fd_, &wake_[0], &wake_[1], &pair_[0], &pair_[1], &spare_fd_})
+    if (*fd >= 0) {
+      close(*fd);
+      *fd = -1;
     }
-  if (map_) modbus_mapping_free(map_);
-  map_ = nullptr;
+  for (modbus_mapping_t** m : {&map_, &tcp_copy_, &rtu_copy_})
+    if (*m) {
+      modbus_mapping_free(*m);
+      *m = nullptr;
+    }
   if (ctx_) modbus_free(ctx_);
   ctx_ = nullptr;
 }
@@ -134,75 +173,153 @@ void ModbusServer::set_status_bits(std::uint16_t set, std::uint16_t clear) {
   s = static_cast<std::uint16_t>((s | set) & ~clear);
 }
 
-void ModbusServer::serve(modbus_t* ctx, int fd) {
-  std::uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
-  if (fd >= 0) modbus_set_socket(ctx, fd);
-  const int rc = modbus_receive(ctx, q);
-  if (rc <= 0) return;
+// The request's checks, then its writes through the owner's handler (all
+// or none), then, under the lock, the writes stored and the map copied;
+// libmodbus answers from the copy.
+void ModbusServer::answer(modbus_t* ctx, const std::uint8_t* req, int rc, bool tcp, modbus_mapping_t* snapshot) {
   const int h = modbus_get_header_length(ctx);
-  const int fc = q[h];
-  const int addr = q[h + 1] << 8 | q[h + 2];
-  // Writes to holding registers are validated (and acted on) by the owner
-  // before libmodbus stores them.
-  if (fc == MODBUS_FC_WRITE_SINGLE_REGISTER || fc == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
-    const int count = fc == MODBUS_FC_WRITE_SINGLE_REGISTER ? 1 : (q[h + 3] << 8 | q[h + 4]);
-    const int first_value = fc == MODBUS_FC_WRITE_SINGLE_REGISTER ? h + 3 : h + 6;
-    if (addr + count <= mm::kHoldingRegisters) {
-      for (int k = 0; k < count; ++k) {
-        const auto v = static_cast<std::uint16_t>(q[first_value + 2 * k] << 8 | q[first_value + 2 * k + 1]);
-        const int ex = on_write_(addr + k, v);
-        if (ex != 0) {
-          modbus_reply_exception(ctx, q, static_cast<unsigned>(ex));
-          return;
-        }
-      }
-    }
+  const int pdu_length = rc - h - (tcp ? 0 : 2);  // RTU: the CRC after the PDU
+  RequestCheck check = check_request(req[h - 1], req + h, static_cast<std::size_t>(std::max(0, pdu_length)), tcp);
+  if (check.verdict == RequestVerdict::kDrop) return;
+  const bool in_map = check.address >= 0 &&
+                      check.address + static_cast<int>(check.values.size()) <= mm::kHoldingRegisters;
+  if (check.verdict == RequestVerdict::kServe && in_map) {
+    const int ex = on_write_(check.address, check.values);
+    if (ex != 0) check = {RequestVerdict::kException, ex, -1, {}};
   }
-  std::lock_guard lk(mu_);
-  modbus_reply(ctx, q, rc, map_);
-  map_->tab_registers[mm::kHr_command] = 0;  // commands read back 0
+  if (check.verdict == RequestVerdict::kException) {
+    modbus_reply_exception(ctx, req, static_cast<unsigned>(check.code));
+    return;
+  }
+  {
+    std::lock_guard lk(mu_);
+    if (in_map) {
+      std::copy(check.values.begin(), check.values.end(), map_->tab_registers + check.address);
+      map_->tab_registers[mm::kHr_command] = 0;  // commands read back 0
+    }
+    copy_map(map_, snapshot);
+  }
+  modbus_reply(ctx, req, rc, snapshot);
+}
+
+std::vector<std::uint8_t> ModbusServer::take_reply() {
+  std::vector<std::uint8_t> out;
+  std::uint8_t buf[MODBUS_TCP_MAX_ADU_LENGTH];
+  for (ssize_t n; (n = read(pair_[1], buf, sizeof buf)) > 0;) out.insert(out.end(), buf, buf + n);
+  return out;
+}
+
+void ModbusServer::close_connection(std::size_t i) {
+  close(conns_[i].fd);
+  conns_.erase(conns_.begin() + static_cast<std::ptrdiff_t>(i));
+}
+
+// The oldest connection that never completed a request, else the least
+// recently active one: a PLC polling all along keeps its place against a
+// crowd of idle connections.
+void ModbusServer::evict_one() {
+  if (conns_.empty()) return;
+  auto worse = [](const Connection& a, const Connection& b) {
+    return a.served != b.served ? !a.served : a.active < b.active;
+  };
+  close_connection(static_cast<std::size_t>(std::min_element(conns_.begin(), conns_.end(), worse) - conns_.begin()));
+}
+
+void ModbusServer::accept_all() {
+  for (;;) {
+    const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0 && (errno == EMFILE || errno == ENFILE) && spare_fd_ >= 0) {
+      // out of descriptors (the process's other files took them): the
+      // connection is taken off the queue and closed, not left to spin poll()
+      close(spare_fd_);
+      const int refused = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+      if (refused >= 0) close(refused);
+      spare_fd_ = open("/dev/null", O_RDONLY | O_CLOEXEC);
+      if (refused < 0) return;
+      continue;
+    }
+    if (fd < 0) return;  // EAGAIN: none waiting (or an error the next round retries)
+    if (static_cast<int>(conns_.size()) >= limits_.max_connections) evict_one();
+    set_socket_options(fd);
+    Connection c;
+    c.fd = fd;
+    c.active = Clock::now();
+    conns_.push_back(std::move(c));
+  }
+}
+
+// Reads what the socket has, answers every whole frame; false: close it.
+bool ModbusServer::read_from(Connection& c) {
+  std::uint8_t buf[4096];
+  const ssize_t n = recv(c.fd, buf, sizeof buf, 0);
+  if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) return false;
+  if (n < 0) return true;
+  if (c.in.empty()) c.frame_start = Clock::now();
+  c.in.insert(c.in.end(), buf, buf + n);
+  for (;;) {
+    const int size = mbap_frame_size(c.in.data(), c.in.size());
+    if (size < 0) return false;  // not Modbus TCP: nothing after it can be framed
+    if (size == 0 || c.in.size() < static_cast<std::size_t>(size)) return true;
+    answer(ctx_, c.in.data(), size, true, tcp_copy_);
+    const std::vector<std::uint8_t> reply = take_reply();
+    c.out.insert(c.out.end(), reply.begin(), reply.end());
+    if (c.out.size() > kMaxPending) return false;  // it does not read its replies
+    c.in.erase(c.in.begin(), c.in.begin() + size);
+    c.active = c.frame_start = Clock::now();
+    c.served = true;
+  }
+}
+
+// Sends what the socket takes of the queued replies; false: close it.
+bool ModbusServer::write_to(Connection& c) {
+  while (!c.out.empty()) {
+    const ssize_t n = send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL);
+    if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR;
+    c.out.erase(c.out.begin(), c.out.begin() + n);
+  }
+  return true;
+}
+
+void ModbusServer::close_expired(Clock::time_point now) {
+  for (std::size_t i = 0; i < conns_.size();) {
+    const Connection& c = conns_[i];
+    const bool slow_frame = !c.in.empty() && now - c.frame_start > limits_.frame_timeout;
+    const bool idle = c.in.empty() && c.out.empty() && now - c.active > limits_.idle_timeout;
+    if (slow_frame || idle)
+      close_connection(i);
+    else
+      ++i;
+  }
+}
+
+int ModbusServer::poll_timeout_ms(Clock::time_point now) const {
+  auto next = now + std::chrono::milliseconds(kMaxPollWaitMs);
+  for (const Connection& c : conns_)
+    next = std::min(next, c.in.empty() ? c.active + limits_.idle_timeout : c.frame_start + limits_.frame_timeout);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count();
+  return static_cast<int>(std::clamp<long long>(ms + 1, 0, kMaxPollWaitMs));
 }
 
 void ModbusServer::loop() {
-  fd_set all;
-  FD_ZERO(&all);
-  FD_SET(listen_fd_, &all);
-  FD_SET(wake_[0], &all);
-  int maxfd = std::max(listen_fd_, wake_[0]);
-  std::vector<int> clients;
+  std::vector<pollfd> fds;
   while (!stop_) {
-    fd_set rd = all;
-    if (select(maxfd + 1, &rd, nullptr, nullptr, nullptr) < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
+    fds.assign({{listen_fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}});
+    for (const Connection& c : conns_)
+      fds.push_back({c.fd, static_cast<short>(POLLIN | (c.out.empty() ? 0 : POLLOUT)), 0});
+    if (poll(fds.data(), fds.size(), poll_timeout_ms(Clock::now())) < 0 && errno != EINTR) break;
     if (stop_) break;
-    if (FD_ISSET(listen_fd_, &rd)) {
-      const int fd = accept(listen_fd_, nullptr, nullptr);
-      if (fd >= 0) {
-        FD_SET(fd, &all);
-        maxfd = std::max(maxfd, fd);
-        clients.push_back(fd);
-      }
+    // connections first (their indices are those of fds[2..]), then new ones
+    for (std::size_t i = conns_.size(); i-- > 0;) {
+      const short ev = fds[i + 2].revents;
+      const bool ok = !(ev & (POLLERR | POLLNVAL)) && (!(ev & (POLLIN | POLLHUP)) || read_from(conns_[i])) &&
+                      write_to(conns_[i]);
+      if (!ok) close_connection(i);
     }
-    for (std::size_t i = 0; i < clients.size();) {
-      const int fd = clients[i];
-      if (!FD_ISSET(fd, &rd)) {
-        ++i;
-        continue;
-      }
-      std::uint8_t peek;
-      if (recv(fd, &peek, 1, MSG_PEEK | MSG_DONTWAIT) <= 0) {  // the client went away
-        FD_CLR(fd, &all);
-        close(fd);
-        clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));
-        continue;
-      }
-      serve(ctx_, fd);
-      ++i;
-    }
+    if (fds[0].revents & POLLIN) accept_all();
+    close_expired(Clock::now());
   }
-  for (int fd : clients) close(fd);
+  for (const Connection& c : conns_) close(c.fd);
+  conns_.clear();
 }
 
 }  // namespace sw::app
