@@ -57,6 +57,13 @@ def test_malformed_and_partly_invalid_writes_change_nothing(daemon_on):
         time.sleep(1.5)  # a trigger taken by mistake would have measured by now
         assert holding(box) == before
         assert box.read().values["measurements_total"] == total
+        # the density written again unchanged, many times: nothing is committed, nothing logged
+        ident = box.read().values
+        for _ in range(20):
+            assert exchange(s, struct.pack(">BHH", 6, DENSITY, before[DENSITY])) == struct.pack(">BHH", 6, DENSITY,
+                                                                                                before[DENSITY])
+        after = box.read().values
+        assert (after["param_generation"], after["audit_counter"]) == (ident["param_generation"], ident["audit_counter"])
         # the same connection still takes a whole, valid write
         assert exchange(s, struct.pack(">BHHBH", 16, MATERIAL, 1, 2, 2)) == struct.pack(">BHH", 16, MATERIAL, 1)
         assert holding(box)[MATERIAL] == 2

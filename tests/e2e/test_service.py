@@ -274,8 +274,8 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
         assert before["status"] & (1 << 9)  # sealed bit
         resp = mb.client.write_register(mm.HOLDING["density_kg_m3"][0], 1700, slave=1)
         assert resp.isError() and resp.exception_code == 1
-    # a non-metrological setting is allowed while sealed
-    assert cli("box", "set", "schedule.period_s", "0", "--port", lk.host_path).returncode == 0
+    # a non-metrological setting is allowed while sealed (a changed one: an unchanged value commits nothing)
+    assert cli("box", "set", "capture.settle_ms", "7", "--port", lk.host_path).returncode == 0
     assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
     # a wrong key is refused (and logged), the right one unseals
     r = cli("box", "unseal", "--key", "guess", "--port", lk.host_path)
@@ -291,6 +291,11 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
         assert not resp.isError()
         v = wait_for(mb, lambda v: v["audit_counter"] > audit0 + 3)
         assert not v["status"] & (1 << 9)
+    # the density's set is on trial: sealing waits for it to be confirmed (or rolled back)
+    r = cli("box", "seal", "--port", lk.host_path)
+    assert r.returncode != 0 and "on trial" in r.stderr, r.stdout + r.stderr
+    assert identify(lk.host_path)["sealed"] == 0
+    assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
     assert cli("box", "seal", "--port", lk.host_path).returncode == 0
     log = cli("diag", "log", "--port", lk.host_path, "--verify", "--tail", "0")
     assert log.returncode == 0, log.stderr

@@ -202,6 +202,9 @@ ParamSet SettingsKeeper::change(const std::string& key, const nlohmann::json& va
   std::unique_lock lk(mu_);
   const ParamSet cur = store_.status().set;
   ParamSet next = cur.with(key, value);
+  // An unchanged value commits nothing and logs nothing: a client writing
+  // the same density every cycle neither grows the log nor the counter.
+  if (next.diff(cur).empty()) return cur;
   // A new id per change: the old one with a generation suffix.
   next.id = next_id(cur.id, store_.status().generation);
   return commit_locked(next, source, "param_change", lk);
@@ -247,6 +250,11 @@ bool SettingsKeeper::seal(const std::string& source) {
   std::lock_guard lk(mu_);
   if (c_.seal_key_sha256.empty())
     throw ServiceError(Err::k_bad_request, "no seal key is configured (service.seal_key_sha256): the box cannot be sealed");
+  // A set on trial could still roll back by itself after the seal: what an
+  // inspector sealed would not be what the box then measures with.
+  if (store_.status().state == service::SetState::kTrial)
+    throw ServiceError(Err::k_busy, "the set in force ('" + store_.status().set.id +
+                                        "') is on trial: confirm or roll it back before sealing");
   write_seal(true);
   log_.append({"seal", source, "", store_.status().set.id, "sealed", true});
   return true;
