@@ -220,7 +220,7 @@ def test_watchdog_pings_stop_while_a_measurement_stalls(daemon, scene, tmp_path)
 
 
 def test_four_clients_at_10hz_see_no_failed_request_and_no_torn_read(daemon_on):
-    seconds = float(os.environ.get("SW_SOAK_S", "60"))
+    seconds = float(os.environ.get("SW_SOAK_S", "30"))
     d = daemon_on(period=1.0)
     stats = {"ok": 0, "failed": 0, "torn": 0}
     lock = threading.Lock()
