@@ -163,7 +163,10 @@ TEST(Matcher, ByteSweepGivesTheSlotSweepsBits) {
     const char* scene;
     int min_disp, max_disp;
   };
-  for (const Case& k : {Case{"cones", 0, 63}, Case{"teddy", 0, 63}, Case{"cones", 20, 63}, Case{"tsukuba", 0, 15}}) {
+  // Under the sanitizers the offset range and the small pair: the paths, not the scenes, are what they check.
+  const std::vector<Case> cases = test::kSanitized ? std::vector<Case>{{"cones", 20, 63}, {"tsukuba", 0, 15}}
+                                                   : std::vector<Case>{{"cones", 0, 63}, {"teddy", 0, 63}, {"cones", 20, 63}, {"tsukuba", 0, 15}};
+  for (const Case& k : cases) {
     const Pair c = load(k.scene);
     for (CensusWindow cw : census_windows()) {
       MatcherParams p = cones_params();
@@ -202,7 +205,8 @@ TEST(Matcher, SharedCostsGiveTheSameBits) {
   app::ThreadPool pool(2);
   SerialExecutor serial;
   ReversedSerialExecutor reversed;
-  for (const char* scene : {"cones", "tsukuba"})
+  // Under the sanitizers the small pair alone (cones took 80 s of ASan's run).
+  for (const char* scene : test::kSanitized ? std::vector<const char*>{"tsukuba"} : std::vector<const char*>{"cones", "tsukuba"})
     for (CensusWindow cw : {CensusWindow::k5x5, CensusWindow::k9x7}) {
       const Pair c = load(scene);
       MatcherParams p = cones_params();
@@ -245,7 +249,7 @@ TEST(Matcher, AReusedWorkspaceGivesTheBitsOfAFreshOne) {
 // The whole pipeline, not only each kernel, gives the same bits on every
 // SIMD target this CPU runs (x86: AVX2, AVX3_DL; under qemu: NEON).
 TEST(Matcher, EverySimdTargetGivesTheSameDisparityMap) {
-  const Pair c = load("teddy");
+  const Pair c = load(test::kSanitized ? "tsukuba" : "teddy");  // each target's kernels, on the smaller pair under ASan
   app::ThreadPool pool(2);
   const MatchResult ref = match(c.l, c.r, cones_params(), pool);
   for (auto t : simd::runnable_targets()) {
