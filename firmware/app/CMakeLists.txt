@@ -28,6 +28,7 @@ add_library(sw_app STATIC
   src/appliance/appliance.cpp
   src/appliance/appliance_cycle.cpp
   src/appliance/appliance_hooks.cpp
+  src/appliance/appliance_zero.cpp
   src/appliance/appliance_modbus.cpp
   src/appliance/capture.cpp
   src/appliance/logging.cpp
@@ -49,6 +50,7 @@ add_library(sw_app STATIC
   src/service_port/service_handlers.cpp
   src/service_port/service_server.cpp
   src/service_port/settings_keeper.cpp
+  src/service_port/settings_keeper_trail.cpp
 )
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sw_app sw_app_generated)

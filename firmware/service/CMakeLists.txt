@@ -18,6 +18,7 @@ add_custom_command(OUTPUT ${gen}/service_decl.hpp
 add_library(sw_service STATIC
   ${gen}/param_schema_decl.hpp
   ${gen}/service_decl.hpp
+  src/audit_anchor.cpp
   src/codec.cpp
   src/container.cpp
   src/event_log.cpp

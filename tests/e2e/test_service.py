@@ -108,14 +108,14 @@ def link():
 def box(daemon, scene, tmp_path):
     started = []
 
-    def start(link, period=0.0, key=None, data_dir=None, cmd=None, tare_images=True):
+    def start(link, period=0.0, key=None, data_dir=None, cmd=None, tare_images=True, scene_dir=None):
         service = {"device": link.box_path}
         if key:
             service["seal_key_sha256"] = hashlib.sha256(key.encode()).hexdigest()
         extra = {"service": service, "data_dir": str(data_dir or tmp_path / "data")}
         if not tare_images:
             extra["tare"] = None
-        d = Daemon(cmd or [str(daemon)], scene, tmp_path, period=period, extra=extra)
+        d = Daemon(cmd or [str(daemon)], scene_dir or scene, tmp_path, period=period, extra=extra)
         started.append(d)
         return d
     yield start
@@ -289,7 +289,7 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
     with ModbusBox("127.0.0.1", d.port) as mb:
         resp = mb.client.write_register(mm.HOLDING["density_kg_m3"][0], 1700, slave=1)
         assert not resp.isError()
-        v = wait_for(mb, lambda v: v["audit_counter"] > audit0 + 3)
+        v = wait_for(mb, lambda v: v["audit_counter"] >= audit0 + 3)  # unseal, calibration, density
         assert not v["status"] & (1 << 9)
     # the density's set is on trial: sealing waits for it to be confirmed (or rolled back)
     r = cli("box", "seal", "--port", lk.host_path)
@@ -303,7 +303,8 @@ def test_a_sealed_box_refuses_calibration_changes_until_unsealed_with_the_key(sc
     assert types.count("refused_sealed") == 2, log.stdout  # protocol and Modbus attempts
     for t in ("unseal_refused", "unseal", "param_change", "seal"):
         assert t in types, (t, types)
-    assert identify(lk.host_path)["audit_counter"] >= audit0 + 7
+    # unseal, the calibration, the density, seal: a refused attempt changes nothing and is not counted
+    assert identify(lk.host_path)["audit_counter"] == audit0 + 4
 
 
 def test_trigger_result_images_selftest_status_stream_and_reboot(scene, tmp_path, link, box):

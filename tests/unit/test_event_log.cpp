@@ -1,13 +1,18 @@
 // The event log: a chain that shows an edited or removed entry, and a torn
 // last line after a power cut.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "sw/service/audit_anchor.hpp"
 #include "sw/service/event_log.hpp"
+#include "sw/service/sha256.hpp"
 #include "sw/service/files.hpp"
 
 namespace fs = std::filesystem;
@@ -89,4 +94,165 @@ TEST(EventLog, ATornLastEntryAtEveryOffsetKeepsTheEarlierOnes) {
   }
   EXPECT_GT(tried, 100);
   fs::remove(p);
+}
+
+// A full disk: the file may take only part of an entry. The part is cut off
+// again, so the next entry starts on a line of its own and the chain holds.
+TEST(EventLog, AShortWriteIsCutOffAndTheNextEntryIsWhole) {
+  const fs::path p = fresh("short");
+  five_entries(p);
+  const auto size = fs::file_size(p);
+  EventLog log(p.string());
+  ASSERT_TRUE(log.open().ok);
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // beyond the limit write() fails (EFBIG)
+  rlimit small = old;
+  small.rlim_cur = size + 40;  // room for 40 bytes of an entry of ~200
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  EXPECT_THROW(log.append({"param_change", "modbus", "a", "b", "a change the disk cannot take", true}), std::runtime_error);
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_EQ(fs::file_size(p), size);
+  EXPECT_EQ(log.last_seq(), 5u);
+  log.append({"param_change", "modbus", "a", "b", "after the disk was freed", true});
+  const LogCheck c = check_log(slurp(p));
+  EXPECT_TRUE(c.ok) << c.problem;
+  EXPECT_EQ(c.entries, 6u);
+  EXPECT_EQ(c.audit_counter, 4u);
+}
+
+// RFC 4231, test cases 1 and 2.
+TEST(Hmac, Rfc4231Vectors) {
+  EXPECT_EQ(hex(hmac_sha256(std::string(20, '\x0b'), "Hi There")),
+            "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
+  EXPECT_EQ(hex(hmac_sha256("Jefe", "what do ya want for nothing?")),
+            "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843");
+}
+
+namespace {
+const std::string kKey(32, 'k');
+
+// Five entries authenticated with kKey.
+std::string keyed_entries(const fs::path& p) {
+  EventLog log(p.string());
+  log.open({kKey, 1, 0});
+  for (int i = 0; i < 5; ++i) log.append({"param_change", "service", "a", "b", "entry " + std::to_string(i), true});
+  return slurp(p);
+}
+
+// Edits entry `seq` and recomputes every SHA-256 of the chain from there,
+// the MACs dropped: what someone who can edit the file but has no key can do.
+std::string rechained(const std::string& text, int seq) {
+  std::istringstream in(text);
+  std::string line, out, prev(64, '0');
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::string body = line.substr(0, line.find('\t'));
+    const auto p = body.find("\"prev\":\"");
+    body.replace(p + 8, 64, prev);
+    if (n == seq) body.replace(body.find("entry"), 5, "ENTRY");
+    prev = hex(sha256(body));
+    out += body + "\t" + prev + "\n";
+  }
+  return out;
+}
+}  // namespace
+
+TEST(EventLog, AChainRecomputedWithoutTheKeyIsFoundByItsMacs) {
+  const fs::path p = fresh("mac");
+  const std::string text = keyed_entries(p);
+  EXPECT_TRUE(check_log(text, {kKey, 1, 0}).ok);
+  const std::string forged = rechained(text, 3);
+  EXPECT_TRUE(check_log(forged).ok) << "the SHA-256 chain alone is whole again";
+  const LogCheck c = check_log(forged, {kKey, 1, 0});
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.first_bad_seq, 1u);  // the MACs were dropped from every entry
+  EXPECT_NE(c.problem.find("not authenticated"), std::string::npos) << c.problem;
+  // entries before mac_from need none
+  EXPECT_TRUE(check_log(forged, {kKey, 6, 0}).ok);
+}
+
+TEST(EventLog, TheCheckReadsPastADamagedEntryToTheTailAndTheAnchoredOne) {
+  const fs::path p = fresh("past");
+  std::string text = keyed_entries(p);
+  const LogCheck whole = check_log(text, {kKey, 1, 5});
+  const std::size_t at = text.find("entry 1");
+  text.replace(at, 7, "entry X");  // seq 2 edited
+  const LogCheck c = check_log(text, {kKey, 1, 5});
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.first_bad_seq, 2u);
+  EXPECT_EQ(c.last_bad_seq, 2u);
+  EXPECT_EQ(c.tail_seq, 5u);
+  EXPECT_EQ(c.hash_at, whole.hash_at) << "entry 5 is intact and found";
+  EXPECT_EQ(c.whole_bytes, text.size());
+}
+
+namespace {
+AuditAnchor anchor_of(const LogCheck& c, std::uint64_t audit) {
+  AuditAnchor a;
+  a.seq = c.last_seq;
+  a.hash = c.last_hash;
+  a.audit_counter = audit;
+  a.sealed = true;
+  return a;
+}
+}  // namespace
+
+TEST(AuditAnchor, RoundTripsAndAnEditIsRefused) {
+  AuditAnchor a;
+  a.seq = 7;
+  a.hash = std::string(64, 'a');
+  a.audit_counter = 5;
+  a.sealed = true;
+  a.broken = true;
+  a.broken_why = "the event log is missing";
+  std::string why;
+  const std::string bytes = encode_anchor(a, kKey);
+  const auto b = decode_anchor(bytes, kKey, &why);
+  ASSERT_TRUE(b) << why;
+  EXPECT_EQ(b->seq, 7u);
+  EXPECT_EQ(b->broken_why, a.broken_why);
+  std::string edited = bytes;
+  edited.replace(edited.find("\"sealed\":true"), 13, "\"sealed\":fals");
+  EXPECT_FALSE(decode_anchor(edited, kKey, &why));
+  EXPECT_NE(why.find("not authenticated"), std::string::npos) << why;
+  EXPECT_FALSE(decode_anchor(bytes.substr(0, 20), kKey, &why));
+  EXPECT_FALSE(decode_anchor(bytes, std::string(32, 'x'), &why));
+}
+
+TEST(AuditAnchor, EachWayOfShorteningOrRewritingTheTrailIsFound) {
+  const fs::path p = fresh("anchor");
+  const std::string text = keyed_entries(p);
+  const LogCheck c = check_log(text, {kKey, 1, 5});
+  const AuditAnchor a = anchor_of(c, 5);
+  auto found = [&](const std::string& t, bool exists, std::optional<bool> seal) {
+    const LogCheck k = check_log(t, {kKey, 1, a.seq});
+    return audit_disagreement(a, {k, exists, seal});
+  };
+  EXPECT_EQ(found(text, true, true), "");
+  EXPECT_EQ(found(text, true, std::nullopt), "");
+  EXPECT_NE(found("", false, true).find("missing"), std::string::npos);
+  std::string cut = text;
+  for (int i = 0; i < 3; ++i) cut.erase(cut.rfind('\n', cut.size() - 2) + 1);
+  EXPECT_NE(found(cut, true, true).find("entries were removed"), std::string::npos) << found(cut, true, true);
+  EXPECT_NE(found(rechained(text, 4), true, true).find("rewritten"), std::string::npos);
+  EXPECT_NE(found(text, true, false).find("seal file says unsealed"), std::string::npos);
+  AuditAnchor open = a;
+  open.sealed = false;
+  EXPECT_EQ(audit_disagreement(open, {c, true, true}), "") << "a seal file more sealed than the anchor: a power cut";
+}
+
+TEST(AuditAnchor, DamageSeenAndClearedIsNotFoundAgainButNewDamageIs) {
+  const fs::path p = fresh("ack");
+  std::string text = keyed_entries(p);
+  text.replace(text.find("entry 1"), 7, "entry X");  // seq 2
+  const LogCheck c = check_log(text, {kKey, 1, 5});
+  AuditAnchor a = anchor_of(c, 5);
+  a.seq = 5;
+  a.hash = c.hash_at;
+  EXPECT_NE(audit_disagreement(a, {c, true, true}), "");
+  a.acknowledged_seq = 5;
+  EXPECT_EQ(audit_disagreement(a, {c, true, true}), "");
+  a.acknowledged_seq = 1;
+  EXPECT_NE(audit_disagreement(a, {c, true, true}), "");
 }

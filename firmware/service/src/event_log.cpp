@@ -3,6 +3,7 @@
 #include "sw/service/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -32,89 +33,119 @@ std::string now_iso() {
   return b;
 }
 
+// A stored line's parts: body TAB hash [TAB mac].
+struct Line {
+  std::string body, hash, mac;
+  bool ok = false;
+};
+
+Line split_line(const std::string& line) {
+  Line l;
+  const std::size_t t1 = line.find('\t');
+  if (t1 == std::string::npos) return l;
+  const std::size_t t2 = line.find('\t', t1 + 1);
+  l.body = line.substr(0, t1);
+  l.hash = line.substr(t1 + 1, t2 == std::string::npos ? std::string::npos : t2 - t1 - 1);
+  if (t2 != std::string::npos) l.mac = line.substr(t2 + 1);
+  l.ok = l.hash.size() == 64 && (t2 == std::string::npos || l.mac.size() == 64);
+  return l;
+}
+
+// One whole stored line after the line before it (its seq and stored hash):
+// what it holds and the first thing wrong with it, if any.
+struct Entry {
+  std::uint64_t seq = 0;
+  std::string hash;  // as stored
+  bool metrological = false;
+  std::string problem;
+};
+
+Entry read_entry(const std::string& line, std::uint64_t prev_seq, const std::string& prev_hash, const CheckOptions& o) {
+  Entry e;
+  const std::string after = "entry after seq " + std::to_string(prev_seq);
+  const Line l = split_line(line);
+  if (!l.ok) return e.problem = after + " has no hash", e;
+  e.hash = l.hash;
+  json j;
+  try {  // the seq first, also of an edited entry: the next one is checked against it
+    j = json::parse(l.body);
+    e.seq = j.value("seq", std::uint64_t{0});
+    e.metrological = j.value("metrological", false);
+  } catch (const json::exception&) {
+    j = nullptr;
+  }
+  if (hex(sha256(l.body)) != l.hash) return e.problem = after + ": its hash does not match its content (edited)", e;
+  if (j.is_null()) return e.problem = after + " is not JSON", e;
+  if (e.seq != prev_seq + 1 || j.value("prev", std::string()) != prev_hash)
+    return e.problem = "entry with seq " + std::to_string(e.seq) + " does not follow seq " + std::to_string(prev_seq) +
+                       " (an entry was removed or reordered)",
+           e;
+  if (!o.key.empty() && e.seq >= o.mac_from && l.mac != hex(hmac_sha256(o.key, l.body)))
+    e.problem = "entry with seq " + std::to_string(e.seq) + " is not authenticated by the device key (rewritten)";
+  return e;
+}
+
 }  // namespace
 
-LogCheck check_log(const std::string& text) {
+// Every line is read, also past a problem: the tail (where the chain goes
+// on), the anchored entry and the last problem are found wherever they are.
+LogCheck check_log(const std::string& text, const CheckOptions& o) {
   LogCheck c;
-  c.last_hash = kZero;
+  c.last_hash = c.tail_hash = kZero;
   std::size_t at = 0;
   while (at < text.size()) {
     const std::size_t nl = text.find('\n', at);
-    const bool last = nl == std::string::npos || nl + 1 == text.size();
-    const std::string line = text.substr(at, nl == std::string::npos ? std::string::npos : nl - at);
-    auto broken = [&](const std::string& why) {
-      c.ok = false;
-      c.first_bad_seq = c.last_seq + 1;
-      c.problem = why;
-      // Only an incomplete final line is a power cut; anything else is damage.
-      c.torn_tail = nl == std::string::npos;
-    };
-    if (nl == std::string::npos) {
-      broken("the last entry is incomplete (" + std::to_string(line.size()) + " bytes without an end of line)");
-      return c;
+    if (nl == std::string::npos) {  // only an incomplete final line is a power cut; anything else is damage
+      if (c.ok) {
+        c.ok = false;
+        c.torn_tail = true;
+        c.first_bad_seq = c.last_seq + 1;
+        c.problem = "the last entry is incomplete (" + std::to_string(text.size() - at) + " bytes without an end of line)";
+      }
+      break;
     }
-    const std::size_t tab = line.rfind('\t');
-    if (tab == std::string::npos || line.size() - tab - 1 != 64) {
-      broken("entry after seq " + std::to_string(c.last_seq) + " has no hash");
-      return c;
+    const Entry e = read_entry(text.substr(at, nl - at), c.tail_seq, c.tail_hash, o);
+    at = c.whole_bytes = nl + 1;
+    if (e.problem.empty() && e.seq == o.at) c.hash_at = e.hash;
+    if (!e.problem.empty()) {
+      c.last_bad_seq = e.seq ? e.seq : c.tail_seq + 1;
+      if (c.ok) {
+        c.ok = false;
+        c.first_bad_seq = c.last_seq + 1;
+        c.problem = e.problem;
+      }
+    } else if (c.ok) {
+      c.last_seq = e.seq;
+      c.last_hash = e.hash;
+      ++c.entries;
+      c.audit_counter += e.metrological ? 1 : 0;
     }
-    const std::string body = line.substr(0, tab), h = line.substr(tab + 1);
-    if (hex(sha256(body)) != h) {
-      broken("entry after seq " + std::to_string(c.last_seq) + ": its hash does not match its content (edited)");
-      return c;
-    }
-    json j;
-    try {
-      j = json::parse(body);
-    } catch (const json::exception&) {
-      broken("entry after seq " + std::to_string(c.last_seq) + " is not JSON");
-      return c;
-    }
-    const auto seq = j.value("seq", std::uint64_t{0});
-    if (seq != c.last_seq + 1 || j.value("prev", std::string()) != c.last_hash) {
-      broken("entry with seq " + std::to_string(seq) + " does not follow seq " + std::to_string(c.last_seq) +
-             " (an entry was removed or reordered)");
-      return c;
-    }
-    c.last_seq = seq;
-    c.last_hash = h;
-    ++c.entries;
-    if (j.value("metrological", false)) ++c.audit_counter;
-    (void)last;
-    at = nl + 1;
+    if (e.seq) c.tail_seq = e.seq;
+    if (!e.hash.empty()) c.tail_hash = e.hash;
   }
   return c;
 }
 
 EventLog::EventLog(std::string path) : path_(std::move(path)) {}
 
-LogCheck EventLog::open() {
+LogCheck EventLog::open(const CheckOptions& o) {
+  key_ = o.key;
   const std::string text = read_file(path_).value_or("");
-  LogCheck c = check_log(text);
-  seq_ = c.last_seq;
-  prev_ = c.last_hash;
+  LogCheck c = check_log(text, o);
+  // The chain goes on from the last whole line as stored, so new entries
+  // stay verifiable on their own; nothing of a damaged log is removed.
+  seq_ = c.tail_seq;
+  prev_ = c.tail_hash;
   audit_ = c.audit_counter;
-  if (c.ok) return c;
-  if (c.torn_tail) {
-    // Cut the incomplete line off; the entries before it are intact.
-    const std::size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
-    if (::truncate(path_.c_str(), static_cast<off_t>(keep)) != 0)
+  if (c.whole_bytes < text.size()) {  // a torn last line: cut off, the entries before it are whole
+    if (::truncate(path_.c_str(), static_cast<off_t>(c.whole_bytes)) != 0)
       throw std::runtime_error("cannot repair " + path_ + ": " + std::strerror(errno));
-    append({"log_torn_tail", "box", "", "", c.problem + "; cut off after seq " + std::to_string(c.last_seq), false});
-    return c;
+    append({"log_torn_tail", "box", "", "",
+            "the last entry was incomplete (" + std::to_string(text.size() - c.whole_bytes) + " bytes); cut off after seq " +
+                std::to_string(c.tail_seq),
+            false});
   }
-  // Broken in the middle: nothing is removed. The chain continues from the
-  // last line as stored, so new entries stay verifiable on their own.
-  const std::size_t end = text.size() - 1, start = text.rfind('\n', end - 1);
-  const std::string line = text.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1));
-  const std::size_t tab = line.rfind('\t');
-  try {
-    const json j = json::parse(line.substr(0, tab));
-    seq_ = j.value("seq", seq_);
-    prev_ = line.substr(tab + 1);
-  } catch (const json::exception&) {
-  }
-  append({"log_damaged", "box", "", "", c.problem, true});
+  if (!c.ok && !c.torn_tail) append({"log_damaged", "box", "", "", c.problem, true});
   return c;
 }
 
@@ -124,12 +155,24 @@ std::uint64_t EventLog::append(const LogEvent& e) {
                {"metrological", e.metrological}, {"details", e.details}, {"prev", prev_.empty() ? kZero : prev_}};
   const std::string b = body.dump();
   const std::string h = hex(sha256(b));
-  const std::string line = b + "\t" + h + "\n";
+  const std::string line = b + "\t" + h + (key_.empty() ? "" : "\t" + hex(hmac_sha256(key_, b))) + "\n";
   const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot open " + path_ + ": " + std::strerror(errno));
-  const bool ok = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+  struct stat st {};
+  const bool sized = ::fstat(fd, &st) == 0;
+  const ssize_t n = ::write(fd, line.data(), line.size());
+  const bool ok = n == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+  const int err = errno;
+  // A short write (a full disk) is cut off again: the next entry must not be
+  // glued to half of this one.
+  if (!ok && n > 0 && sized) (void)!::ftruncate(fd, st.st_size);
   ::close(fd);
-  if (!ok) throw std::runtime_error("cannot append to " + path_ + ": " + std::strerror(errno));
+  if (!ok) {
+    const bool short_write = n >= 0 && n < static_cast<ssize_t>(line.size());
+    throw std::runtime_error("cannot append to " + path_ + ": " +
+                             (short_write ? std::to_string(n) + " of " + std::to_string(line.size()) + " bytes written (disk full?)"
+                                          : std::string(std::strerror(err))));
+  }
   ++seq_;
   prev_ = h;
   if (e.metrological) ++audit_;

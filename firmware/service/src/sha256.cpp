@@ -1,6 +1,8 @@
 #include "sw/service/sha256.hpp"
 
 #include <openssl/evp.h>
+#include <openssl/hmac.h>
+#include <openssl/rand.h>
 
 #include <stdexcept>
 
@@ -23,6 +25,23 @@ Digest sha256(const void* data, std::size_t n) {
   Sha256 h;
   h.update(data, n);
   return h.final();
+}
+
+Digest hmac_sha256(std::string_view key, std::string_view data) {
+  Digest d{};
+  unsigned int len = 0;
+  if (!HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), reinterpret_cast<const unsigned char*>(data.data()),
+            data.size(), d.data(), &len) ||
+      len != d.size())
+    throw std::runtime_error("HMAC-SHA-256 unavailable");
+  return d;
+}
+
+std::string random_bytes(std::size_t n) {
+  std::string s(n, '\0');
+  if (RAND_bytes(reinterpret_cast<unsigned char*>(s.data()), static_cast<int>(n)) != 1)
+    throw std::runtime_error("no random bytes: the generator is not seeded");
+  return s;
 }
 
 std::string hex(const void* data, std::size_t n) {

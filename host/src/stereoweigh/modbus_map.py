@@ -55,6 +55,7 @@ STATUS_BITS = {
     'sealed': 9,
     'params_trial': 10,
     'inconsistent': 11,
+    'audit_trail_broken': 12,
 }
 FAULTS = {
     0: 'none',
@@ -65,6 +66,7 @@ FAULTS = {
     5: 'measure_refused',
     6: 'tare_missing',
     7: 'inconsistent',
+    8: 'zero_out_of_range',
 }
 INCONSISTENCY_BITS = {
     'unmeasured_contact': 0,

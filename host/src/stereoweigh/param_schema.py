@@ -101,9 +101,30 @@ DECLARATION = {'title': 'stereoweigh parameter-set schema',
              'default': '',
              'metrological': True,
              'desc': "the tare (empty-hopper disparity map) in force: SHA-256 of its file in the box's "
-                     'store, taken by Modbus command 2; empty: none stored. Taking a tare is zero setting, '
-                     "allowed while sealed; a set uploaded without one keeps the box's tare when "
-                     'calibration, mount and matcher are unchanged'},
+                     'store, taken by Modbus command 2; empty: none stored. Taking a tare is zero setting: '
+                     'while sealed, only within tare.zero_range_pct; a set uploaded without one keeps the '
+                     "box's tare when calibration, mount and matcher are unchanged"},
+            {'key': 'tare.zero_range_pct',
+             'type': 'f64',
+             'default': 2,
+             'min': 0,
+             'max': 20,
+             'metrological': True,
+             'unit': '%',
+             'desc': 'zero-setting range of a sealed box: a new tare is taken only when the volume between '
+                     'it and the tare in force is within this share of the capacity, either way. 2 % after '
+                     'OIML R 76-1:2006, 4.5.1 (zero-setting moves the zero by at most 4 % of Max in all, '
+                     'i.e. +-2 %); unsealed, any tare is taken'},
+            {'key': 'measure.capacity_m3',
+             'type': 'f64',
+             'default': 0,
+             'min': 0,
+             'max': 100000,
+             'metrological': True,
+             'unit': 'm3',
+             'desc': "the box's capacity (Max), the base of the zero-setting range; 0: not declared, the "
+                     "working volume is used (the tare's view from the reference up to "
+                     "measure.work_height_fraction of the camera's distance)"},
             {'key': 'matcher.p1',
              'type': 'int',
              'default': 7,

@@ -78,7 +78,12 @@ DECLARATION = {'title': 'stereoweigh service protocol',
              'desc': 'the store could not write; the previous set stays in force'},
             {'code': 14,
              'name': 'nothing_to_confirm',
-             'desc': 'the set in force is already confirmed, or there is no previous set to roll back to'}],
+             'desc': 'the set in force is already confirmed, or there is no previous set to roll back to'},
+            {'code': 15,
+             'name': 'zero_out_of_range',
+             'desc': 'the box is sealed and the new tare would move its zero by more than the zero-setting '
+                     'range (tare.zero_range_pct of the capacity), or too little of the view could be '
+                     'compared; the tare in force stays'}],
  'messages': [{'type': 1,
                'name': 'identify',
                'desc': 'who the box is and what it runs',
@@ -92,7 +97,9 @@ DECLARATION = {'title': 'stereoweigh service protocol',
                             {'name': 'set_state', 't': 'str'},
                             {'name': 'audit_counter', 't': 'u32'},
                             {'name': 'sealed', 't': 'u8'},
-                            {'name': 'max_payload', 't': 'u16'}]},
+                            {'name': 'max_payload', 't': 'u16'},
+                            {'name': 'audit_trail_broken', 't': 'u8'},
+                            {'name': 'audit_trail_why', 't': 'str'}]},
               {'type': 2,
                'name': 'get_setting',
                'desc': 'one setting of the set in force, as JSON text',
@@ -192,9 +199,9 @@ DECLARATION = {'title': 'stereoweigh service protocol',
               {'type': 36,
                'name': 'take_tare',
                'desc': 'capture count pairs of the empty hopper, take their per-pixel median as the tare and '
-                       'store it in the parameter set (zero setting: allowed while sealed); reports the '
-                       "box's height and tilt above the reference surface and the coverage of the region of "
-                       'interest',
+                       'store it in the parameter set (zero setting: while sealed, only within the '
+                       "zero-setting range, else zero_out_of_range); reports the box's height and tilt above "
+                       'the reference surface and the coverage of the region of interest',
                'request': [{'name': 'count', 't': 'u8'}],
                'response': [{'name': 'set_id', 't': 'str'},
                             {'name': 'camera_height_m', 't': 'f64'},

@@ -111,6 +111,7 @@ void Appliance::build_measurer() {
       log_measure_->warn("tare from the configuration refused: {}", e.what());
     }
   }
+  note_tare();
 }
 
 // Loop thread: a set that came into force (service port, Modbus) is applied
@@ -128,6 +129,7 @@ void Appliance::apply_pending() {
     build_measurer();
     log_measure_->info("parameter set '{}' in force: measurer rebuilt", set_.id);
   } else {
+    note_range();
     log_measure_->info("parameter set '{}' in force", set_.id);
   }
   std::lock_guard lk(mu_);  // selftest() uses capture_ from the service thread

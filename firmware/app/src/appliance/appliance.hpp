@@ -74,7 +74,7 @@ class Appliance : public ApplianceHooks {
   // Modbus threads (appliance_modbus.cpp): validate every register of a
   // write, then queue or commit them all, and answer.
   int on_write(int address, const std::vector<std::uint16_t>& values);
-  int check_register(int address, std::uint16_t v) const;  // under mu_
+  int check_register(int address, std::uint16_t v, bool sealed, std::string* why) const;  // under mu_
   void take_register(int address, std::uint16_t v);        // under mu_
   int write_density(std::uint16_t v);
   // Loop thread (appliance_cycle.cpp).
@@ -84,6 +84,17 @@ class Appliance : public ApplianceHooks {
   void tare_cycle(CaptureOutcome& o);
   void measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time_point t_capture);
   void clear_faults();
+  // Zero setting while sealed (appliance_zero.cpp). Loop thread: a tare came
+  // into force, or a set that may change the range; the verdict on a new
+  // tare (empty: taken; else why not, logged as a refusal from `source`).
+  void note_tare();
+  void note_range();
+  std::string judge_zero(const Measurer::TareCandidate& c, const std::string& source, std::string* accepted);
+  // Modbus thread, under mu_: command 2 against the last measurement.
+  [[nodiscard]] bool view_beyond_zero_range(std::string* why) const;
+  // Any thread: a refusal into the event log (rate limited by the keeper);
+  // a log that cannot be written is reported here, the refusal stands.
+  void log_refusal(const std::string& type, const std::string& source, const std::string& why) noexcept;
   struct Work {
     bool tare = false, measure = false;
     std::deque<std::function<void()>> jobs;
@@ -113,6 +124,9 @@ class Appliance : public ApplianceHooks {
   std::shared_ptr<spdlog::logger> log_app_ = module_logger("app"), log_capture_ = module_logger("capture"),
                                   log_measure_ = module_logger("measure"), log_modbus_ = module_logger("modbus");
   int material_ = 1;
+  double working_m3_ = 0;          // loop: the working volume of the tare in force
+  double zero_range_m3_ = 0;       // under mu_: +- this about the tare in force; 0 with no tare
+  std::optional<double> view_m3_;  // under mu_: the volume at the last measurement against the tare in force
   int exit_code_ = 0;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   std::mutex pic_mu_;

@@ -13,11 +13,13 @@ void Appliance::publish_status() {
   const Identity id = keeper_.identity();
   std::lock_guard lk(mu_);
   std::uint16_t s = pub_.status & static_cast<std::uint16_t>(~(mm::kStatus_measuring | mm::kStatus_tare_missing |
-                                                               mm::kStatus_sealed | mm::kStatus_params_trial));
+                                                               mm::kStatus_sealed | mm::kStatus_params_trial |
+                                                               mm::kStatus_audit_trail_broken));
   if (measuring_) s |= mm::kStatus_measuring;
   if (!measurer_->has_tare()) s |= mm::kStatus_tare_missing;
   if (id.sealed) s |= mm::kStatus_sealed;
   if (id.set_state == "trial") s |= mm::kStatus_params_trial;
+  if (id.audit_trail_broken) s |= mm::kStatus_audit_trail_broken;
   pub_.status = s;
   pub_.param_generation = static_cast<std::uint32_t>(id.generation);
   pub_.param_checksum = static_cast<std::uint32_t>(id.set_sha256[0]) << 24 | static_cast<std::uint32_t>(id.set_sha256[1]) << 16 |
@@ -73,11 +75,19 @@ void Appliance::cycle(bool take_tare) {
 }
 
 void Appliance::tare_cycle(CaptureOutcome& o) {
-  measurer_->set_tare(o.pair.left.image, o.pair.right.image);
+  Measurer::TareCandidate c = measurer_->propose_tare(o.pair.left.image, o.pair.right.image);
+  std::string figures;
+  if (const std::string why = judge_zero(c, "modbus", &figures); !why.empty()) {
+    log_measure_->warn("tare refused: {}", why);
+    set_fault(mm::kFault_zero_out_of_range, 0, nullptr);
+    return;
+  }
+  measurer_->adopt_tare(std::move(c));
+  note_tare();
   pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
   pub_.fault_code = 0;
   try {
-    keeper_.store_tare(measurer_->tare(), "modbus");
+    keeper_.store_tare(measurer_->tare(), "modbus", figures);
     log_measure_->info("tare taken and stored");
   } catch (const std::exception& e) {
     log_measure_->warn("tare taken but not stored (lost at the next restart): {}", e.what());
@@ -99,6 +109,10 @@ void Appliance::measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time
   pub_.volume_u_m3 = static_cast<float>(m.volume.volume_u_m3);
   pub_.mass_u_kg = static_cast<float>(m.volume.volume_u_m3 * material.density_kg_m3);
   pub_.inconsistency = static_cast<std::uint16_t>(m.volume.inconsistent);
+  {
+    std::lock_guard lk(mu_);
+    view_m3_ = m.volume.volume_m3;  // what command 2 is judged by while sealed
+  }
   if (m.volume.valid()) {
     pub_.fault_code = 0;
     pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits & ~mm::kStatus_valid) | mm::kStatus_valid);

@@ -85,12 +85,18 @@ ApplianceHooks::TareReport Appliance::take_tare(int count) {
     std::vector<std::pair<const core::Gray8*, const core::Gray8*>> views;
     for (const auto& p : pairs) views.emplace_back(&p.left.image, &p.right.image);
     core::TareSurvey s;
+    Measurer::TareCandidate c;
     try {
-      s = measurer_->set_tare_median(views);
+      c = measurer_->propose_tare_median(views, &s);
     } catch (const core::Error& e) {
       throw service::ServiceError(service::Err::k_out_of_range, e.what());
     }
-    const service::ParamSet set = keeper_.store_tare(measurer_->tare(), "service");
+    std::string figures;
+    if (const std::string why = judge_zero(c, "service", &figures); !why.empty())
+      throw service::ServiceError(service::Err::k_zero_out_of_range, why);
+    measurer_->adopt_tare(std::move(c));
+    note_tare();
+    const service::ParamSet set = keeper_.store_tare(measurer_->tare(), "service", figures);
     log_measure_->info("tare from {} captures: camera {:.4f} m above the reference, tilt {:.2f} deg, coverage {:.1f} %",
                        count, s.camera_height_m, s.tilt_deg, 100 * s.coverage);
     return TareReport{set.id, s.camera_height_m, s.tilt_deg, s.coverage, count};

@@ -13,17 +13,24 @@ namespace mm = modbus_map;
 // the others are queued. A register that the check refuses, or a density
 // the keeper refuses, leaves every register of the write as it was.
 int Appliance::on_write(int address, const std::vector<std::uint16_t>& values) {
-  int density = -1;
+  const bool sealed = keeper_.sealed();
+  int density = -1, ex = 0;
+  std::string why;  // a refusal the event log keeps
   {
     std::lock_guard lk(mu_);
-    for (std::size_t k = 0; k < values.size(); ++k) {
+    for (std::size_t k = 0; k < values.size() && !ex; ++k) {
       const int a = address + static_cast<int>(k);
       if (a == mm::kHr_density_kg_m3) density = values[k];
-      else if (const int ex = check_register(a, values[k])) return ex;
+      else ex = check_register(a, values[k], sealed, &why);
     }
   }
+  if (!why.empty()) {
+    log_modbus_->warn("take tare refused: {}", why);
+    log_refusal("zero_out_of_range", "modbus", why);
+  }
+  if (ex) return ex;
   if (density >= 0)
-    if (const int ex = write_density(static_cast<std::uint16_t>(density))) return ex;
+    if (const int refused = write_density(static_cast<std::uint16_t>(density))) return refused;
   std::lock_guard lk(mu_);
   for (std::size_t k = 0; k < values.size(); ++k)
     if (const int a = address + static_cast<int>(k); a != mm::kHr_density_kg_m3) take_register(a, values[k]);
@@ -31,9 +38,10 @@ int Appliance::on_write(int address, const std::vector<std::uint16_t>& values) {
   return 0;
 }
 
-int Appliance::check_register(int address, std::uint16_t v) const {
+int Appliance::check_register(int address, std::uint16_t v, bool sealed, std::string* why) const {
   if (address == mm::kHr_command) {
     if (v == mm::kCommand_take_tare && measuring_) return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
+    if (v == mm::kCommand_take_tare && sealed && view_beyond_zero_range(why)) return MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY;
     if (v != mm::kCommand_trigger && v != mm::kCommand_take_tare && v != mm::kCommand_clear_faults)
       return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
   } else if (address == mm::kHr_material) {
@@ -77,6 +85,9 @@ int Appliance::write_density(std::uint16_t v) {
     log_modbus_->warn("density write refused: {}", e.what());
     for (const Row& r : kExceptions)
       if (r.err == e.code()) return r.exception;
+    return MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE;
+  } catch (const std::exception& e) {  // the store or the event log could not write
+    log_modbus_->error("density write failed: {}", e.what());
     return MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE;
   }
   return 0;  // the loop wakes for the new set and publishes it

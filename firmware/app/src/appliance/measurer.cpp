@@ -94,10 +94,12 @@ void Measurer::set_tare_map(core::Disparity d) {
   tare_ = std::move(d);
 }
 
-core::TareSurvey Measurer::set_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs) {
+Measurer::TareCandidate Measurer::propose_tare_median(
+    const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs, core::TareSurvey* survey) {
   if (pairs.empty()) throw core::Error(core::ErrorCode::kInvalidArgument, "no tare pairs");
   std::vector<core::Disparity> ds;
-  for (const auto& [l, r] : pairs) ds.push_back(disparity(*l, *r, nullptr, nullptr, nullptr));
+  TareCandidate c;
+  for (const auto& [l, r] : pairs) ds.push_back(disparity(*l, *r, &c.rect_left, nullptr, nullptr));
   core::Disparity med(ds[0].width(), ds[0].height());
   std::vector<float> v;
   for (int y = 0; y < med.height(); ++y)
@@ -117,9 +119,25 @@ core::TareSurvey Measurer::set_tare_median(const std::vector<std::pair<const cor
   if (s.coverage < meas_.min_valid_fraction)
     throw core::Error(core::ErrorCode::kNoTexture, "tare refused: only " + std::to_string(100 * s.coverage) +
                                                        " % of the region of interest has a disparity");
-  tare_ = std::move(med);
-  return s;
+  if (survey) *survey = s;
+  c.map = std::move(med);
+  return c;
 }
+
+void Measurer::adopt_tare(TareCandidate c) {
+  tare_ = std::move(c.map);
+  tare_left_ = std::move(c.rect_left);
+}
+
+core::ZeroChange Measurer::zero_change(const TareCandidate& c) {
+  core::ZeroChange z = core::zero_change(rect_, tare_, c.map, meas_.work_height_fraction);
+  z.added_m3 = core::measure_volume(rect_, tare_, c.map, meas_, &ex_, cov_).volume_m3;
+  z.removed_m3 = core::measure_volume(rect_, c.map, tare_, meas_, &ex_, cov_).volume_m3;
+  z.net_m3 = z.added_m3 - z.removed_m3;
+  return z;
+}
+
+core::ZeroChange Measurer::zero_change() const { return core::zero_change(rect_, tare_, tare_, meas_.work_height_fraction); }
 
 core::SphereFit Measurer::fit_reference_sphere(const Measurement& m) const {
   const core::MeasureResult& v = m.volume;
@@ -136,9 +154,10 @@ void Measurer::set_tare_image(const core::Gray8& raw_left) {
   tare_left_ = core::remap(raw_left, map_l_, nullptr);
 }
 
-void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
-  core::Gray8 rect_l;
-  core::Disparity d = disparity(l, r, &rect_l, nullptr, nullptr);
+Measurer::TareCandidate Measurer::propose_tare(const core::Gray8& l, const core::Gray8& r) {
+  TareCandidate c;
+  c.map = disparity(l, r, &c.rect_left, nullptr, nullptr);
+  const core::Disparity& d = c.map;
   // A tare the measurement could not use is refused before it replaces the
   // old one; counted over the region of interest, the part that is measured.
   const double roi_px = (set_.roi[2] - set_.roi[0]) * (set_.roi[3] - set_.roi[1]) * d.width() * d.height();
@@ -149,8 +168,7 @@ void Measurer::set_tare(const core::Gray8& l, const core::Gray8& r) {
     throw core::Error(core::ErrorCode::kNoTexture, "tare refused: only " +
                                                        std::to_string(100.0 * static_cast<double>(valid) / roi_px) +
                                                        " % of the region of interest has a disparity");
-  tare_ = std::move(d);
-  tare_left_ = std::move(rect_l);
+  return c;
 }
 
 Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const core::Material& material) {

@@ -13,6 +13,7 @@
 #include "sw/core/measure/measurable.hpp"
 #include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
+#include "sw/core/measure/zero_change.hpp"
 #include "sw/core/stereo/matcher.hpp"
 #include "sw/core/util/executor.hpp"
 
@@ -44,8 +45,30 @@ class Measurer {
  public:
   Measurer(const core::StereoCalibration& calib, core::Executor& ex, const MeasurerSettings& s = {});
 
-  // Throws core::Error (sizes, texture); the previous tare stays in force.
-  void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right);
+  // A tare not yet in force: its disparity map and its rectified left image.
+  struct TareCandidate {
+    core::Disparity map;
+    core::Gray8 rect_left;
+  };
+  // Throws core::Error (sizes, texture, too little of the region matched);
+  // nothing of the measurer's state changes.
+  [[nodiscard]] TareCandidate propose_tare(const core::Gray8& raw_left, const core::Gray8& raw_right);
+  // Commissioning: the per-pixel median of several tare pairs (noise and a
+  // passing shadow average out), checked like propose_tare, and its survey.
+  [[nodiscard]] TareCandidate propose_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs,
+                                                  core::TareSurvey* survey);
+  void adopt_tare(TareCandidate c);
+  // How far the candidate would move the zero from the tare in force (which
+  // must exist): the working volume and the compared share from
+  // core::zero_change; added and removed measured as a load is, both ways
+  // (the candidate over the tare in force, the tare in force over the
+  // candidate). The pixel sums of core::zero_change count every mismatch:
+  // on the lab scene 7.0 litres added and 3.1 removed for a pile of 2.8.
+  // Throws core::Error when a way cannot be measured.
+  [[nodiscard]] core::ZeroChange zero_change(const TareCandidate& c);
+  [[nodiscard]] core::ZeroChange zero_change() const;
+  // propose_tare then adopt_tare.
+  void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right) { adopt_tare(propose_tare(raw_left, raw_right)); }
   [[nodiscard]] bool has_tare() const { return !tare_.empty(); }
   [[nodiscard]] const core::Disparity& tare() const { return tare_; }
   // A stored tare (its disparity map); throws core::Error(kSizeMismatch)
@@ -55,9 +78,6 @@ class Measurer {
   // set_tare; give it beside a stored map). Without it the check uses the
   // disparity maps alone.
   void set_tare_image(const core::Gray8& raw_left);
-  // Commissioning: the per-pixel median of several tare pairs (noise and a
-  // passing shadow average out), checked like set_tare, and the survey of it.
-  core::TareSurvey set_tare_median(const std::vector<std::pair<const core::Gray8*, const core::Gray8*>>& pairs);
   // Field check: a sphere fitted to the upper cap (above 55 % of the
   // maximum height) of the material region of a measurement.
   [[nodiscard]] core::SphereFit fit_reference_sphere(const Measurement& m) const;

@@ -33,7 +33,8 @@ void register_settings_handlers(ServiceServer& srv, SettingsKeeper& k, const Fir
     return Fields{{"protocol_version", U{service::decl::kProtocolVersion}}, {"fw_version", fw.version},
                   {"fw_hash", fw.hash}, {"schema_version", U(service::Schema::get().version())},
                   {"set_id", id.set_id}, {"set_sha256", digest_bytes(id.set_sha256)}, {"set_state", id.set_state},
-                  {"audit_counter", id.audit_counter}, {"sealed", U{id.sealed}}, {"max_payload", U{service::decl::kMaxPayload}}};
+                  {"audit_counter", id.audit_counter}, {"sealed", U{id.sealed}}, {"max_payload", U{service::decl::kMaxPayload}},
+                  {"audit_trail_broken", U{id.audit_trail_broken}}, {"audit_trail_why", id.audit_trail_why}};
   });
   srv.on("get_setting", [&k](const Fields& r) {
     const std::string& key = service::s(r, "key");

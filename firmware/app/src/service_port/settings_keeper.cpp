@@ -54,17 +54,15 @@ ParamSet SettingsKeeper::open(const ParamSet& factory) {
   std::unique_lock lk(mu_);
   fs::create_directories(c_.data_dir);
   if (fs::path(c_.log_path).has_parent_path()) fs::create_directories(fs::path(c_.log_path).parent_path());
-  log_.open();  // repairs a torn tail, logs a broken chain
+  open_trail();  // repairs a torn tail, logs a broken chain, checks the log and the seal against the anchor
   service::StoreStatus st = store_.open();
   if (!st.recovery.empty())
-    log_.append({"param_recovery", "box", st.abandoned_id, st.set.id, st.recovery, true});
+    append({"param_recovery", "box", st.abandoned_id, st.set.id, st.recovery, true});
   if (!st.has_set) {
     const ParamSet p = ParamSet::from_container(factory.to_container(factory.id.empty() ? "factory" : factory.id));
     st = store_.commit(p.to_container(p.id));
-    log_.append({"param_factory", "box", "", st.set.id, "first start: the set from the configuration", true});
+    append({"param_factory", "box", "", st.set.id, "first start: the set from the configuration", true});
   }
-  const auto s = slurp(fs::path(c_.data_dir) / "sealed");
-  sealed_ = s.empty() ? !c_.seal_key_sha256.empty() : s.rfind("sealed", 0) == 0;
   // An upload staged before a restart stays resumable.
   std::ifstream meta(fs::path(c_.data_dir) / "upload.meta");
   std::string sha_hex;
@@ -81,7 +79,8 @@ ParamSet SettingsKeeper::open(const ParamSet& factory) {
 Identity SettingsKeeper::identity() const {
   std::lock_guard lk(mu_);
   const auto& st = store_.status();
-  return {st.set.id, service::to_string(st.state), st.set.sha256, st.generation, log_.audit_counter(), sealed_};
+  return {st.set.id, service::to_string(st.state), st.set.sha256, st.generation, log_.audit_counter(), sealed_,
+          anchor_.broken, anchor_.broken_why};
 }
 
 ParamSet SettingsKeeper::current() const {
@@ -96,14 +95,54 @@ bool SettingsKeeper::sealed() const {
 
 void SettingsKeeper::log(const service::LogEvent& e) {
   std::lock_guard lk(mu_);
-  log_.append(e);
+  append(e);
+}
+
+void SettingsKeeper::refused(const std::string& type, const std::string& source, const std::string& details) {
+  std::lock_guard lk(mu_);
+  refused_locked(type, source, details);
+}
+
+void SettingsKeeper::refused_locked(const std::string& type, const std::string& source, const std::string& details) {
+  const auto now = std::chrono::steady_clock::now();
+  auto [it, first] = refusals_.try_emplace({type, source});
+  Tally& t = it->second;
+  if (!first && now - t.logged < kRefusalWindow) {
+    ++t.unlogged;
+    t.last = details;
+    return;
+  }
+  const std::string more = t.unlogged ? "; " + std::to_string(t.unlogged) + " more refused since the last entry" : "";
+  t = Tally{now, 0, {}};
+  append({type, source, "", store_.status().set.id, details + more, false});
+}
+
+SettingsKeeper::~SettingsKeeper() {
+  std::lock_guard lk(mu_);
+  for (const auto& [key, t] : refusals_)
+    if (t.unlogged) try {
+        append({key.first, key.second, "", store_.status().set.id,
+                     std::to_string(t.unlogged) + " refused since the last entry, the last: " + t.last, false});
+      } catch (const std::exception&) {
+        // the log cannot be written: nothing more can be done at shutdown
+      }
 }
 
 void SettingsKeeper::refuse_if_sealed(const ParamSet& next, const std::string& source, const std::string& what) {
   const ParamSet& cur = store_.status().set;
   if (!sealed_ || !next.metrological_diff(cur)) return;
-  log_.append({"refused_sealed", source, cur.id, next.id, what + ": " + changes(cur, next), true});
+  refused_locked("refused_sealed", source, what + " " + cur.id + " -> " + next.id + ": " + changes(cur, next));
   throw ServiceError(Err::k_sealed, "the box is sealed: " + changes(cur, next) + " cannot change until it is unsealed");
+}
+
+void SettingsKeeper::log_commit(const service::LogEvent& e) {
+  try {
+    log_.append(e);
+  } catch (const std::exception& ex) {
+    store_.rollback();  // no change stays in force unrecorded
+    throw ServiceError(Err::k_store_failed, std::string("the event log cannot be written, so the change was undone: ") + ex.what());
+  }
+  write_anchor();
 }
 
 void SettingsKeeper::applied(const ParamSet& p, std::unique_lock<std::mutex>& lk) {
@@ -134,7 +173,7 @@ ParamSet SettingsKeeper::commit_locked(const ParamSet& next_given, const std::st
   const std::string bytes = next_in.to_container(next_in.id);
   store_.commit(bytes);
   const ParamSet now = store_.status().set;
-  log_.append({type, source, cur.id, now.id, changes(cur, now) + "; on trial", now.metrological_diff(cur)});
+  log_commit({type, source, cur.id, now.id, changes(cur, now) + "; on trial", now.metrological_diff(cur)});
   collect_tares();
   applied(now, lk);
   return now;
@@ -154,7 +193,7 @@ void SettingsKeeper::collect_tares() {
   }
 }
 
-ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string& source) {
+ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string& source, const std::string& note) {
   std::unique_lock lk(mu_);
   // named by its hash, written once, durably
   const std::string bytes = core::encode_pfm(d);
@@ -163,7 +202,7 @@ ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string&
   // A trial set that just measured a valid tare has proven itself.
   if (store_.status().state == service::SetState::kTrial) {
     store_.confirm();
-    log_.append({"param_confirm", "box", "", store_.status().set.id, "confirmed by a good tare", false});
+    append({"param_confirm", "box", "", store_.status().set.id, "confirmed by a good tare", false});
   }
   const ParamSet cur = store_.status().set;
   ParamSet next = cur.with(service::key::kTareSha256, sha);
@@ -171,8 +210,8 @@ ParamSet SettingsKeeper::store_tare(const core::Disparity& d, const std::string&
   store_.commit(next.to_container(next.id));
   store_.confirm();
   const ParamSet now = store_.status().set;
-  log_.append({"tare", source, cur.id, now.id, "tare " + sha.substr(0, 16) + "... stored (" + std::to_string(bytes.size()) +
-                                                   " bytes)", true});
+  log_commit({"tare", source, cur.id, now.id, "tare " + sha.substr(0, 16) + "... stored (" + std::to_string(bytes.size()) +
+                                                   " bytes)" + (note.empty() ? "" : "; " + note), true});
   collect_tares();
   applied(now, lk);
   return now;
@@ -219,7 +258,7 @@ ParamSet SettingsKeeper::commit_bytes(const std::string& bytes, const std::strin
 ParamSet SettingsKeeper::confirm(const std::string& source) {
   std::unique_lock lk(mu_);
   store_.confirm();
-  log_.append({"param_confirm", source, "", store_.status().set.id, "confirmed", false});
+  append({"param_confirm", source, "", store_.status().set.id, "confirmed", false});
   return store_.status().set;
 }
 
@@ -229,7 +268,7 @@ ParamSet SettingsKeeper::rollback(const std::string& source) {
   // Going back is a change like any other: the seal guards it too.
   if (store_.status().has_previous) refuse_if_sealed(store_.status().previous, source, "param_rollback");
   const ParamSet now = store_.rollback().set;
-  log_.append({"param_rollback", source, cur.id, now.id, changes(cur, now), now.metrological_diff(cur)});
+  append({"param_rollback", source, cur.id, now.id, changes(cur, now), now.metrological_diff(cur)});
   applied(now, lk);
   return now;
 }
@@ -238,12 +277,19 @@ void SettingsKeeper::on_good_cycle() {
   std::unique_lock lk(mu_);
   if (store_.status().state != service::SetState::kTrial) return;
   store_.confirm();
-  log_.append({"param_confirm", "box", "", store_.status().set.id, "confirmed by the first good measurement", false});
+  append({"param_confirm", "box", "", store_.status().set.id, "confirmed by the first good measurement", false});
 }
 
-void SettingsKeeper::write_seal(bool s) {
-  service::durable_write((fs::path(c_.data_dir) / "sealed").string(), s ? "sealed\n" : "unsealed\n");
+// The seal state is the anchor's (the next entry writes it); the file
+// mirrors it for a reader, written first when sealing and last when
+// unsealing, so that a power cut between leaves it the more sealed.
+void SettingsKeeper::write_seal(bool s, const std::string& source) {
+  const std::string file = (fs::path(c_.data_dir) / "sealed").string();
+  if (s) service::durable_write(file, "sealed\n");
   sealed_ = s;
+  anchor_.seal_set = true;
+  append({s ? "seal" : "unseal", source, "", store_.status().set.id, s ? "sealed" : "unsealed", true});
+  if (!s) service::durable_write(file, "unsealed\n");
 }
 
 bool SettingsKeeper::seal(const std::string& source) {
@@ -255,19 +301,34 @@ bool SettingsKeeper::seal(const std::string& source) {
   if (store_.status().state == service::SetState::kTrial)
     throw ServiceError(Err::k_busy, "the set in force ('" + store_.status().set.id +
                                         "') is on trial: confirm or roll it back before sealing");
-  write_seal(true);
-  log_.append({"seal", source, "", store_.status().set.id, "sealed", true});
+  write_seal(true, source);
   return true;
 }
 
 bool SettingsKeeper::unseal(const std::string& key, const std::string& source) {
   std::lock_guard lk(mu_);
+  const auto now = std::chrono::steady_clock::now();
+  if (now < locked_until_) {
+    const auto left = std::chrono::duration_cast<std::chrono::seconds>(locked_until_ - now).count() + 1;
+    refused_locked("unseal_refused", source, "locked out after " + std::to_string(kUnsealTries) + " wrong keys");
+    throw ServiceError(Err::k_bad_key, "unseal locked out for " + std::to_string(left) + " s after " +
+                                           std::to_string(kUnsealTries) + " wrong keys");
+  }
+  if (c_.seal_key_sha256.empty() && !sealed_ && anchor_.broken) {  // not a box in trade: nothing to unseal, the latch clears
+    clear_trail(source);
+    return false;
+  }
   if (c_.seal_key_sha256.empty() || !equal_ct(service::hex(service::sha256(key)), c_.seal_key_sha256)) {
-    log_.append({"unseal_refused", source, "", store_.status().set.id, "wrong key", true});
+    if (++wrong_keys_ >= kUnsealTries) {
+      wrong_keys_ = 0;
+      locked_until_ = now + kUnsealLockout;
+    }
+    refused_locked("unseal_refused", source, "wrong key");
     throw ServiceError(Err::k_bad_key, "wrong unseal key");
   }
-  write_seal(false);
-  log_.append({"unseal", source, "", store_.status().set.id, "unsealed", true});
+  wrong_keys_ = 0;
+  write_seal(false, source);
+  clear_trail(source);
   return false;
 }
 

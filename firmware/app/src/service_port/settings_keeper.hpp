@@ -3,18 +3,30 @@
 // seal and an upload in progress, behind one lock. The service port and the
 // Modbus handler both change settings only through here, so every change is
 // checked against the seal and logged the same way.
+#include <chrono>
 #include <cstdint>
+#include <map>
 #include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
 
 #include "sw/core/image/plane.hpp"
+#include "sw/service/audit_anchor.hpp"
 #include "sw/service/event_log.hpp"
 #include "sw/service/param_set.hpp"
 #include "sw/service/param_store.hpp"
 
 namespace sw::app {
+
+// One entry a minute at most for refusals of one type from one source.
+inline constexpr std::chrono::seconds kRefusalWindow{60};
+// Unseal guessing: after this many wrong keys in a row every unseal is
+// refused, the key unchecked, for kUnsealLockout (an 8-character key of
+// letters and digits then takes centuries to guess; the lockout ends with
+// a restart too, which only the service port or power can cause).
+inline constexpr int kUnsealTries = 5;
+inline constexpr std::chrono::seconds kUnsealLockout{300};
 
 struct KeeperConfig {
   std::string data_dir;          // DIR/params (slots), DIR/upload.*, DIR/sealed
@@ -27,6 +39,8 @@ struct Identity {
   service::Digest set_sha256{};
   std::uint64_t generation = 0, audit_counter = 0;
   bool sealed = false;
+  bool audit_trail_broken = false;  // latched until an unseal with the key
+  std::string audit_trail_why;
 };
 
 class SettingsKeeper {
@@ -68,8 +82,10 @@ class SettingsKeeper {
 
   // The tare: stored as a file named by its SHA-256 beside the slots (made
   // durable before the set that names it is committed), the set confirmed at
-  // once (the tare was just measured). Zero setting: allowed while sealed.
-  service::ParamSet store_tare(const core::Disparity& d, const std::string& source);
+  // once (the tare was just measured). Zero setting: the appliance judges a
+  // sealed box's zero-setting range before it stores one.
+  // `note` goes into the log entry (the zero change of a sealed box).
+  service::ParamSet store_tare(const core::Disparity& d, const std::string& source, const std::string& note = "");
   // The stored tare of the set in force; nullopt (with `why`) when the set
   // has none or its file is missing or damaged.
   std::optional<core::Disparity> load_tare(std::string* why) const;
@@ -78,12 +94,30 @@ class SettingsKeeper {
   [[nodiscard]] std::string log_lines(std::uint64_t from, std::size_t max_bytes) const;
   [[nodiscard]] std::uint64_t log_last_seq() const;
   void log(const service::LogEvent& e);
+  // A refused attempt: logged at once the first time, then at most once a
+  // kRefusalWindow per type and source, with the count of those between
+  // (a flood of refused writes grows the log by an entry a minute). Not
+  // metrological: a refusal changes nothing, so the audit counter, which
+  // counts changes, does not move.
+  void refused(const std::string& type, const std::string& source, const std::string& details);
+  ~SettingsKeeper();  // logs the refusals counted since their last entry
 
  private:
   service::ParamSet commit_locked(const service::ParamSet& next, const std::string& source, const char* type,
                                   std::unique_lock<std::mutex>& lk);
   void refuse_if_sealed(const service::ParamSet& next, const std::string& source, const std::string& what);
-  void write_seal(bool sealed);
+  // The entry of a commit just made; when the log cannot take it the commit
+  // is rolled back and ServiceError(store_failed) thrown.
+  void log_commit(const service::LogEvent& e);
+  // The audit trail (settings_keeper_trail.cpp), all under mu_.
+  void open_trail();
+  void append(const service::LogEvent& e);  // every entry: the log, then the anchor
+  void write_anchor();
+  void clear_trail(const std::string& source);
+  [[nodiscard]] std::string key_path() const;
+  [[nodiscard]] std::string anchor_path() const;
+  void refused_locked(const std::string& type, const std::string& source, const std::string& details);
+  void write_seal(bool sealed, const std::string& source);
   void applied(const service::ParamSet& p, std::unique_lock<std::mutex>& lk);
   [[nodiscard]] std::string tare_path(const std::string& sha) const;
   void collect_tares();
@@ -94,6 +128,16 @@ class SettingsKeeper {
   service::EventLog log_;
   bool sealed_ = false;
   Apply apply_;
+  struct Tally {
+    std::chrono::steady_clock::time_point logged;
+    std::uint64_t unlogged = 0;
+    std::string last;  // the details of the last one not logged
+  };
+  std::map<std::pair<std::string, std::string>, Tally> refusals_;  // by type and source
+  std::string key_;               // the device key: the log's MACs and the anchor's
+  service::AuditAnchor anchor_;
+  int wrong_keys_ = 0;  // in a row
+  std::chrono::steady_clock::time_point locked_until_{};
   struct Upload {
     bool active = false, verified = false;
     std::uint32_t size = 0, received = 0;

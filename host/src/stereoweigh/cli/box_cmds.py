@@ -65,6 +65,8 @@ def box_identify(port, baud, as_json):
                f"{r['schema_version']}")
     click.echo(f"parameter set {r['set_id']!r} ({r['set_state']}), sha256 {r['set_sha256']}")
     click.echo(f"audit counter {r['audit_counter']}, {'sealed' if r['sealed'] else 'unsealed'}")
+    if r.get("audit_trail_broken"):
+        click.echo(f"AUDIT TRAIL BROKEN: {r['audit_trail_why']} (an unseal with the key clears it)")
 
 
 @box.command("get")

@@ -61,6 +61,8 @@ def _status_over_service(port, baud, trigger, as_json):
     click.echo(f"measurement {res['seq']}: volume {res['volume_m3']:.6f} m3, mass {res['mass_kg']:.3f} kg, "
                f"level {res['level_m']:.4f} m, quality {res['quality']:.3f}")
     click.echo(f"status: {', '.join(names) or '-'}; fault: {mm.FAULTS.get(res['fault_code'])}")
+    if ident.get("audit_trail_broken"):
+        click.echo(f"AUDIT TRAIL BROKEN: {ident['audit_trail_why']} (an unseal with the key clears it)")
 
 
 @diag.command("snapshot")

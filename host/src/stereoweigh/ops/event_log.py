@@ -1,7 +1,9 @@
 """Checks an event log's hash chain on the host, independently of the box
 (the rules of firmware/service/include/sw/service/event_log.hpp):
-line = body TAB sha256(body) LF; body holds seq (1, 2, ...) and prev (the
-previous line's hash, 64 zeros for the first)."""
+line = body TAB sha256(body) [TAB hmac] LF; body holds seq (1, 2, ...) and
+prev (the previous line's hash, 64 zeros for the first). The third field
+authenticates the entry with the box's device key, which the host does not
+have: it checks the chain only."""
 
 from __future__ import annotations
 
@@ -37,8 +39,9 @@ def check(text: str) -> LogCheck:
             return c
         if last:
             return broken(f"the last entry is incomplete ({len(line)} bytes without an end of line)", True)
-        body, tab, h = line.rpartition("\t")
-        if not tab or len(h) != 64:
+        body, tab, rest = line.partition("\t")
+        h, _, mac = rest.partition("\t")
+        if not tab or len(h) != 64 or len(mac) not in (0, 64):
             return broken(f"entry after seq {c.last_seq} has no hash")
         if hashlib.sha256(body.encode()).hexdigest() != h:
             return broken(f"entry after seq {c.last_seq}: its hash does not match its content (edited)")
@@ -58,7 +61,7 @@ def check(text: str) -> LogCheck:
 def entries(text: str) -> list[dict]:
     out = []
     for line in text.splitlines():
-        body = line.rpartition("\t")[0]
+        body = line.partition("\t")[0]
         try:
             out.append(json.loads(body))
         except ValueError:

@@ -3,13 +3,18 @@
 // to the one before it (OIML R 51 / WELMEC 7.2: access to settings recorded
 // automatically; an erased or edited entry shows).
 //
-//   line  = body TAB hex(SHA-256(body)) LF
+//   line  = body TAB hex(SHA-256(body)) [TAB hex(HMAC-SHA-256(key, body))] LF
 //   body  = JSON {"seq", "time", "type", "source", "old_id", "new_id",
 //                 "metrological", "details", "prev"}; prev = the previous
 //           line's hash (64 zeros for the first)
 //
 // Hashing the body bytes as stored (not a re-serialisation) lets the host
 // check the chain without agreeing with the firmware on JSON formatting.
+// The third field authenticates the entry with the box's device key
+// (WELMEC 7.2, protection against changes): whoever can edit the file can
+// recompute the SHA-256 chain, not the MACs. The host, which has no key,
+// checks the chain only.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,24 +29,39 @@ struct LogEvent {
 struct LogCheck {
   std::uint64_t entries = 0;      // intact entries before the first problem
   std::uint64_t last_seq = 0;     // seq of the last intact entry
-  std::string last_hash;          // its hash (the chain continues from here)
+  std::string last_hash;          // its hash
+  std::uint64_t tail_seq = 0;     // the last whole line as stored, where the chain goes on
+  std::string tail_hash;
+  std::size_t whole_bytes = 0;    // the bytes up to the end of that line
+  std::uint64_t last_bad_seq = 0;  // the latest entry found damaged (0: none)
   std::uint64_t audit_counter = 0;  // intact entries marked metrological
   bool ok = true;                 // the whole file is an intact chain
   bool torn_tail = false;         // only the last line is incomplete (a power cut)
   std::uint64_t first_bad_seq = 0;  // the sequence number where the chain breaks
   std::string problem;
+  std::string hash_at;              // the hash of entry `at` (CheckOptions), empty if not reached
+};
+
+struct CheckOptions {
+  std::string key;            // the device key; empty: MACs are not checked
+  std::uint64_t mac_from = 1;  // entries from this seq on must carry the key's MAC
+  std::uint64_t at = 0;        // report the hash of this entry (the anchor's)
 };
 
 // Checks a log's text; pure, so the tests and the daemon agree.
-[[nodiscard]] LogCheck check_log(const std::string& text);
+[[nodiscard]] LogCheck check_log(const std::string& text, const CheckOptions& o = {});
 
 class EventLog {
  public:
   explicit EventLog(std::string path);
-  // Reads and checks the file. A torn last line (power cut) is cut off and
-  // the fact logged; a chain broken in the middle is reported (and logged)
-  // but nothing is removed: the chain goes on from the last line.
-  LogCheck open();
+  // Reads and checks the file (MACs with o.key, which later entries then
+  // carry). A torn last line (power cut) is cut off and the fact logged; a
+  // chain broken in the middle is reported (and logged) but nothing is
+  // removed: the chain goes on from the last line.
+  LogCheck open(const CheckOptions& o = {});
+  // The counter never decreases: at least `floor` (the anchor's) from now.
+  void raise_audit_counter(std::uint64_t floor) { audit_ = std::max(audit_, floor); }
+  [[nodiscard]] const std::string& last_hash() const { return prev_; }
   // Appends and fsyncs; returns the new entry's seq. Throws std::runtime_error
   // when the file cannot be written.
   std::uint64_t append(const LogEvent& e);
@@ -55,6 +75,7 @@ class EventLog {
   std::string path_;
   std::uint64_t seq_ = 0, audit_ = 0;
   std::string prev_;
+  std::string key_;
 };
 
 }  // namespace sw::service
