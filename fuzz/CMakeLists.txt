@@ -23,3 +23,12 @@ add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../firmware/service service)
 add_executable(fuzz_service fuzz_service.cpp)
 target_link_options(fuzz_service PRIVATE -fsanitize=fuzzer)
 target_link_libraries(fuzz_service PRIVATE sw_service)
+# The service server's request handling, with stand-in handlers: the server
+# and the serial port it is built with, nothing of the appliance.
+find_package(spdlog REQUIRED)
+add_executable(fuzz_server fuzz_server.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../firmware/app/src/service_port/service_server.cpp
+               ${CMAKE_CURRENT_SOURCE_DIR}/../firmware/hal/src/serial_port.cpp)
+target_include_directories(fuzz_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../firmware/app/src
+                           ${CMAKE_CURRENT_SOURCE_DIR}/../firmware/hal/include)
+target_link_options(fuzz_server PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_server PRIVATE sw_service spdlog::spdlog)

@@ -2,15 +2,21 @@
 // Properties checked besides "no crash, no leak, no undefined behaviour":
 // COBS round-trips, a decoded frame re-encodes to the same bytes, a payload
 // that decodes re-encodes to itself, and a container either decodes or is
-// refused with ServiceError (never anything else).
+// refused with ServiceError (never anything else); the same bytes as an
+// event log on disk are repaired by EventLog::open so that the next entry
+// ends the file whole.
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "sw/service/codec.hpp"
 #include "sw/service/container.hpp"
 #include "sw/service/error.hpp"
 #include "sw/service/event_log.hpp"
+#include "sw/service/files.hpp"
 #include "sw/service/frame.hpp"
 #include "sw/service/param_set.hpp"
 
@@ -31,6 +37,24 @@ void parse_payload(const Frame& f) {
     } catch (const ServiceError&) {
     }
   }
+}
+// A file of its own per process, in memory where there is one (EventLog
+// fsyncs every entry).
+const std::string& log_path() {
+  static const std::string p = std::string(::access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp") + "/sw-fuzz-log-" +
+                               std::to_string(::getpid());
+  return p;
+}
+
+void open_as_log(const std::string& in) {
+  std::ofstream(log_path(), std::ios::binary | std::ios::trunc) << in;
+  const CheckOptions o{std::string(32, 'k'), 1, 0};
+  EventLog log(log_path());
+  (void)log.open(o);
+  const std::uint64_t seq = log.append({"fuzz", "fuzz", "", "", "", false});
+  const std::string after = read_file(log_path()).value_or("");
+  const LogCheck c = check_log(after, o);
+  require(c.tail_seq == seq && c.whole_bytes == after.size() && c.tail_hash == log.last_hash());
 }
 }  // namespace
 
@@ -54,5 +78,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const ServiceError&) {
   }
   (void)check_log(in);
+  (void)check_log(in, {std::string(32, 'k'), 1, 3});
+  open_as_log(in);
   return 0;
 }

@@ -108,11 +108,11 @@ def link():
 def box(daemon, scene, tmp_path):
     started = []
 
-    def start(link, period=0.0, key=None, data_dir=None, cmd=None, tare_images=True, scene_dir=None):
+    def start(link, period=0.0, key=None, data_dir=None, cmd=None, tare_images=True, scene_dir=None, extra=None):
         service = {"device": link.box_path}
         if key:
             service["seal_key_sha256"] = hashlib.sha256(key.encode()).hexdigest()
-        extra = {"service": service, "data_dir": str(data_dir or tmp_path / "data")}
+        extra = {"service": service, "data_dir": str(data_dir or tmp_path / "data"), **(extra or {})}
         if not tare_images:
             extra["tare"] = None
         d = Daemon(cmd or [str(daemon)], scene_dir or scene, tmp_path, period=period, extra=extra)

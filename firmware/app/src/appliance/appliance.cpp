@@ -187,7 +187,11 @@ void Appliance::loop() {
     if (w.measure) cycle(false);
     if (good_cycle_) {
       good_cycle_ = false;
-      keeper_.on_good_cycle();
+      try {
+        keeper_.on_good_cycle();
+      } catch (const std::exception& e) {  // the store or the log cannot write: the set stays on trial
+        log_app_->error("the set on trial could not be confirmed: {}", e.what());
+      }
     }
     {
       std::lock_guard lk(mu_);
