@@ -5,6 +5,11 @@ audit_trail_broken at the next start, and its counter does not go down
 
 import hashlib
 import json
+import pathlib
+import shutil
+import signal
+import subprocess
+import time
 
 import pytest
 
@@ -71,3 +76,80 @@ def test_a_tampered_trail_latches_audit_trail_broken_and_the_counter_holds(tmp_p
     assert after["audit_trail_broken"] == 0 and after["sealed"] == 0, after
     types = [json.loads(line.split("\t")[0])["type"] for line in (data / "events.log").read_text().splitlines()]
     assert types.count("audit_trail_broken") == 1 and "audit_trail_cleared" in types, types
+
+
+def _tare_replaced(cfg, tmp_path):
+    shutil.copy(pathlib.Path(cfg["tare"]["left"]).parent.parent / "load" / "left.png", cfg["tare"]["left"])
+    return cfg
+
+
+def _camera_moved(cfg, tmp_path):
+    other = tmp_path / "other-scene"
+    shutil.copytree(cfg["camera"].removeprefix("replay:"), other)
+    return {**cfg, "camera": f"replay:{other}"}
+
+
+def _data_dir_moved(cfg, tmp_path):
+    return {**cfg, "data_dir": str(tmp_path / "other-data")}
+
+
+def _seal_key_changed(cfg, tmp_path):
+    return {**cfg, "service": {**cfg["service"], "seal_key_sha256": hashlib.sha256(b"another key").hexdigest()}}
+
+
+CHANGES = {"tare.left": _tare_replaced, "camera": _camera_moved, "data_dir": _data_dir_moved, "seal_key": _seal_key_changed}
+
+
+def _started_once(tmp_path, scene, link, box, sealed_after=True):
+    """A box on its own copy of the scene with the event log outside its data directory (as on the box)."""
+    view = tmp_path / "view"
+    shutil.copytree(scene, view)
+    lk = link()
+    d = box(lk, key=KEY, data_dir=tmp_path / "box", scene_dir=view, extra={"event_log": str(tmp_path / "trail" / "events.log")})
+    if not sealed_after:
+        assert cli("box", "unseal", "--key", KEY, "--port", lk.host_path).returncode == 0
+    cfg = json.loads(d.config.read_text())
+    assert d.stop() == 0
+    return cfg, tmp_path / "trail" / "events.log"
+
+
+def _run(daemon, cfg, tmp_path):
+    path = tmp_path / "changed.json"
+    path.write_text(json.dumps(cfg))
+    return subprocess.run([str(daemon), "run", "--config", str(path)], capture_output=True, text=True, timeout=60)
+
+
+def _entries(log):
+    return [json.loads(line.split("\t")[0]) for line in log.read_text().splitlines()]
+
+
+@pytest.mark.parametrize("item", list(CHANGES))
+def test_a_sealed_box_refuses_to_start_on_a_changed_metrological_item(tmp_path, scene, link, box, daemon, item):
+    cfg, log = _started_once(tmp_path, scene, link, box)
+    r = _run(daemon, CHANGES[item](cfg, tmp_path), tmp_path)
+    assert r.returncode == 25 and item in r.stdout + r.stderr, r.stdout + r.stderr
+    refused = [e for e in _entries(log) if e["type"] == "config_refused"]
+    assert len(refused) == 1 and item in refused[0]["details"], refused
+
+
+def test_an_unsealed_box_starts_on_changed_items_and_logs_them(tmp_path, scene, link, box, daemon):
+    cfg, log = _started_once(tmp_path, scene, link, box, sealed_after=False)
+    for change in CHANGES.values():
+        cfg = change(cfg, tmp_path)
+    (tmp_path / "changed.json").write_text(json.dumps(cfg))
+    p = subprocess.Popen([str(daemon), "run", "--config", str(tmp_path / "changed.json")], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    t0 = time.monotonic()
+    while sum(e["type"] == "start" for e in _entries(log)) < 2 and time.monotonic() - t0 < 30:
+        assert p.poll() is None, p.stdout.read()
+        time.sleep(0.1)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=20) == 0
+    changed = [e for e in _entries(log) if e["type"] == "config_change"]
+    assert len(changed) == 1 and changed[0]["metrological"], changed
+    for item in CHANGES:
+        assert item in changed[0]["details"], changed
+    starts = [e for e in _entries(log) if e["type"] == "start"]
+    assert len(starts) == 2 and "configuration sha256 " in starts[-1]["details"]
+    digest = hashlib.sha256((tmp_path / "changed.json").read_bytes()).hexdigest()
+    assert starts[-1]["details"].endswith(digest)

@@ -47,13 +47,17 @@ def test_a_full_log_disk_refuses_changes_and_keeps_the_log_whole(tmp_path, link,
     fill(small_fs)
     # the log's last page still takes a few entries; then a change cannot be recorded
     for n in range(40):
+        before = float(cli("box", "get", "capture.settle_ms", "--port", lk.host_path).stdout.strip())
         r = cli("box", "set", "capture.settle_ms", 6 + n, "--port", lk.host_path)
-        if r.returncode != 0:
+        if r.returncode != 0:  # the change was refused and undone
+            assert "event log cannot be written" in r.stderr, r.stdout + r.stderr
+            assert float(cli("box", "get", "capture.settle_ms", "--port", lk.host_path).stdout.strip()) == before
             break
-        assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
-    assert r.returncode != 0 and "event log cannot be written" in r.stderr, r.stdout + r.stderr
-    settle = float(cli("box", "get", "capture.settle_ms", "--port", lk.host_path).stdout.strip())
-    assert settle == (6 + n - 1 if n else 5), (settle, n)  # the refused change was undone
+        r = cli("box", "confirm", "--port", lk.host_path)
+        if r.returncode != 0:  # confirmed, but its entry did not fit: an error answer all the same
+            assert "disk full" in r.stderr, r.stdout + r.stderr
+            break
+    assert r.returncode != 0, "the log never filled"
     with ModbusBox("127.0.0.1", d.port) as mb:
         reg = mm.HOLDING["density_kg_m3"][0]
         density0 = mb.client.read_holding_registers(reg, count=1, slave=1).registers[0]

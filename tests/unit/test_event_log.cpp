@@ -256,3 +256,19 @@ TEST(AuditAnchor, DamageSeenAndClearedIsNotFoundAgainButNewDamageIs) {
   a.acknowledged_seq = 1;
   EXPECT_NE(audit_disagreement(a, {c, true, true}), "");
 }
+
+// Found by fuzz_service: a last line whose "hash" is 64 bytes but not hex
+// went on as the next entry's prev, which JSON cannot hold (not UTF-8).
+TEST(EventLog, ALastLineWithAHashThatIsNotHexDoesNotGoIntoTheNextEntry) {
+  const fs::path p = fresh("junk");
+  std::string text = five_entries(p);
+  text += "{\"seq\":6}\t" + std::string(64, '\xa3') + "\n";
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << text;
+  EventLog log(p.string());
+  EXPECT_FALSE(log.open().ok);
+  const auto seq = log.append({"param_change", "service", "a", "b", "after the junk", false});
+  EXPECT_EQ(seq, 7u) << "after the damage entry";
+  const LogCheck c = check_log(slurp(p));
+  EXPECT_EQ(c.tail_seq, 7u);
+  EXPECT_EQ(c.last_bad_seq, 6u) << "the junk line alone";
+}

@@ -53,12 +53,15 @@ TEST(ZeroChange, ALayerOverTheViewIsItsFrustumAddedOrRemoved) {
     const double z0 = std::uniform_real_distribution<double>(0.8, 6.0)(rng);
     const double dz = std::uniform_real_distribution<double>(0.001, 0.3)(rng) * z0;
     const double truth = frustum(v, z0 - dz, z0);
+    // Float disparities (6e-8 relative) make the difference of two cubes
+    // of depth uncertain by about 6e-8 z0 / dz of it: a thin layer, more.
+    const double tol = truth * (1e-5 + 1e-6 * z0 / dz);
     const auto up = sw::core::zero_change(v.rect, plane_at(v, z0), plane_at(v, z0 - dz), 0.4);
-    EXPECT_NEAR(up.net_m3, truth, 1e-5 * truth);  // float disparities
-    EXPECT_NEAR(up.added_m3, truth, 1e-5 * truth);
+    EXPECT_NEAR(up.net_m3, truth, tol);
+    EXPECT_NEAR(up.added_m3, truth, tol);
     EXPECT_EQ(up.removed_m3, 0.0);
     const auto down = sw::core::zero_change(v.rect, plane_at(v, z0 - dz), plane_at(v, z0), 0.4);
-    EXPECT_NEAR(down.net_m3, -truth, 1e-5 * truth);
+    EXPECT_NEAR(down.net_m3, -truth, tol);
     EXPECT_EQ(down.added_m3, 0.0);
     EXPECT_EQ(down.compared_fraction, 1.0);
   }

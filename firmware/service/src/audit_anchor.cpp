@@ -23,7 +23,8 @@ std::string encode_anchor(const AuditAnchor& a, std::string_view key) {
                                 {"mac_from", a.mac_from},
                                 {"broken", a.broken},
                                 {"broken_why", a.broken_why},
-                                {"acknowledged_seq", a.acknowledged_seq}}
+                                {"acknowledged_seq", a.acknowledged_seq},
+                                {"config", a.config}}
                                .dump();
   return body + "\t" + hex(hmac_sha256(key, body)) + "\n";
 }
@@ -51,6 +52,7 @@ std::optional<AuditAnchor> decode_anchor(const std::string& bytes, std::string_v
     a.broken = j.at("broken").get<bool>();
     a.broken_why = j.at("broken_why").get<std::string>();
     a.acknowledged_seq = j.at("acknowledged_seq").get<std::uint64_t>();
+    a.config = j.at("config").get<std::map<std::string, std::string>>();
     return a;
   } catch (const json::exception& e) {
     *why = std::string("the anchor is not readable: ") + e.what();

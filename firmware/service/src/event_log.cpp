@@ -33,6 +33,12 @@ std::string now_iso() {
   return b;
 }
 
+// 64 lower-case hex digits: a hash as this log writes it (a stored one
+// goes on into the next entry's JSON, which must stay text).
+bool is_hex64(const std::string& h) {
+  return h.size() == 64 && h.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
 // A stored line's parts: body TAB hash [TAB mac].
 struct Line {
   std::string body, hash, mac;
@@ -47,7 +53,7 @@ Line split_line(const std::string& line) {
   l.body = line.substr(0, t1);
   l.hash = line.substr(t1 + 1, t2 == std::string::npos ? std::string::npos : t2 - t1 - 1);
   if (t2 != std::string::npos) l.mac = line.substr(t2 + 1);
-  l.ok = l.hash.size() == 64 && (t2 == std::string::npos || l.mac.size() == 64);
+  l.ok = is_hex64(l.hash) && (t2 == std::string::npos || is_hex64(l.mac));
   return l;
 }
 

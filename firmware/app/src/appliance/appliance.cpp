@@ -12,7 +12,7 @@ namespace sw::app {
 
 Appliance::Appliance(const Config& c)
     : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.watchdog_stall_s * 1e9)),
-      keeper_({c.data_dir, c.event_log, c.service_seal_key_sha256}) {}
+      keeper_({c.data_dir, c.event_log, c.service_seal_key_sha256, metrological_items(c)}) {}
 
 int Appliance::fail(int code, const std::string& why) {
   log_app_->error("{}", why);
@@ -34,6 +34,11 @@ int Appliance::run() {
   }
   try {
     set_ = keeper_.open(factory);
+    keeper_.log({"start", "box", "", set_.id,
+                 std::string("firmware ") + build::kVersion + " (" + build::kGitHash + "), configuration sha256 " + c_.config_sha256,
+                 false});
+  } catch (const SealedConfigError& e) {
+    return fail(kExitSealedConfig, e.what());
   } catch (const std::exception& e) {
     return fail(kExitStore, "data directory " + c_.data_dir + ": " + e.what());
   }

@@ -8,6 +8,8 @@
 #include "run_config_decl.hpp"
 #include "sw/core/geometry/calibration.hpp"
 #include "sw/core/error.hpp"
+#include "sw/service/files.hpp"
+#include "sw/service/sha256.hpp"
 
 namespace sw::app {
 namespace {
@@ -78,6 +80,17 @@ CheckedConfig load_config(const std::string& path) {
   std::string why;
   for (const auto& n : c.notes) why += (why.empty() ? "" : "; ") + n;
   throw core::Error(core::ErrorCode::kInvalidArgument, path + ": " + why);
+}
+
+std::map<std::string, std::string> metrological_items(const Config& c) {
+  const auto file = [](const std::string& p) -> std::string {
+    if (p.empty()) return "none";
+    const auto bytes = service::read_file(p);
+    return bytes ? "sha256 " + service::hex(service::sha256(*bytes)) : "missing " + p;
+  };
+  return {{"calibration", file(c.calibration)}, {"tare.left", file(c.tare_left)}, {"tare.right", file(c.tare_right)},
+          {"camera", c.camera},                 {"data_dir", c.data_dir},       {"event_log", c.event_log},
+          {"seal_key", c.service_seal_key_sha256}};
 }
 
 service::ParamSet factory_set(const Config& c) {

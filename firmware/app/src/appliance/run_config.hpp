@@ -24,7 +24,13 @@ struct Config : decl::RunConfigValues {
   hal::SerialSettings service_serial;                // service.baud
   nlohmann::json seeds = nlohmann::json::object();   // parameter-set key -> value, for the first set
   // event_log (inherited) holds the file in use: data_dir/events.log unless given.
+  std::string config_sha256;  // of the file as read (every start logs it)
 };
+
+// The configuration's metrological items: what a sealed box must start with
+// as it was sealed with. Backends and paths as written, files by their
+// SHA-256 (a calibration or tare image replaced under its name is a change).
+[[nodiscard]] std::map<std::string, std::string> metrological_items(const Config& c);
 
 struct CheckedConfig {
   service::Validity status = service::Validity::kInvalid;

@@ -13,6 +13,8 @@
 #include "appliance/logging.hpp"
 #include "appliance/run_config.hpp"
 #include "sw/core/error.hpp"
+#include "sw/service/files.hpp"
+#include "sw/service/sha256.hpp"
 #include "exit_codes.hpp"
 
 namespace sw::app {
@@ -26,6 +28,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     try {
       const CheckedConfig checked = load_config(*path);
       cfg = checked.config;
+      cfg.config_sha256 = service::hex(service::sha256(service::read_file(*path).value_or("")));
       apply_log_levels(cfg);
       for (const auto& n : checked.notes) module_logger("app")->warn("config {}: {}", *path, n);
     } catch (const core::Error& e) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "sw/core/image/plane.hpp"
@@ -32,6 +33,14 @@ struct KeeperConfig {
   std::string data_dir;          // DIR/params (slots), DIR/upload.*, DIR/sealed
   std::string log_path;          // the event log; outside params/ so a factory reset keeps it
   std::string seal_key_sha256;   // hex; empty: the box cannot be sealed
+  std::map<std::string, std::string> items;  // the configuration's metrological items (metrological_items)
+};
+
+// open() on a sealed box whose configuration's metrological items differ
+// from those it last started with: the start is refused, the items named
+// (and logged, config_refused). Unsealed, the change is logged and taken.
+struct SealedConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct Identity {
@@ -114,6 +123,7 @@ class SettingsKeeper {
   void append(const service::LogEvent& e);  // every entry: the log, then the anchor
   void write_anchor();
   void clear_trail(const std::string& source);
+  void check_items(bool first, bool was_sealed);
   [[nodiscard]] std::string key_path() const;
   [[nodiscard]] std::string anchor_path() const;
   void refused_locked(const std::string& type, const std::string& source, const std::string& details);

@@ -28,8 +28,10 @@ std::optional<bool> seal_file(const std::string& dir) {
 
 }  // namespace
 
-std::string SettingsKeeper::key_path() const { return (fs::path(c_.data_dir) / "device.key").string(); }
-std::string SettingsKeeper::anchor_path() const { return (fs::path(c_.data_dir) / "anchor").string(); }
+// Beside the log, not in the data directory: a box pointed at another data
+// directory still finds the anchor that names the old one.
+std::string SettingsKeeper::key_path() const { return c_.log_path + ".key"; }
+std::string SettingsKeeper::anchor_path() const { return c_.log_path + ".anchor"; }
 
 // Under mu_. Neither key nor anchor: the trail's first start (a new box, or
 // one whose log predates the anchor): a key is made, entries from the next
@@ -56,6 +58,10 @@ void SettingsKeeper::open_trail() {
   const service::LogCheck c =
       log_.open({key_, first || !a ? std::numeric_limits<std::uint64_t>::max() : anchor_.mac_from, anchor_.seq});
   const std::optional<bool> file = seal_file(c_.data_dir);
+  // Sealed as the box last ran: a seal key first configured now does not
+  // make this start's configuration a sealed box's change.
+  const auto key_then = anchor_.config.find("seal_key");
+  const bool was_sealed = a && (anchor_.seal_set ? anchor_.sealed : key_then != anchor_.config.end() && !key_then->second.empty());
   if (a) {
     if (!anchor_.seal_set) anchor_.sealed = !c_.seal_key_sha256.empty();
     sealed_ = anchor_.sealed;
@@ -70,6 +76,7 @@ void SettingsKeeper::open_trail() {
     anchor_.mac_from = c.tail_seq + 1;
   }
   log_.raise_audit_counter(anchor_.audit_counter);
+  check_items(!a, was_sealed);
   if (first)
     append({"audit_anchor", "box", "", "", "device key made: entries from seq " + std::to_string(anchor_.mac_from) +
                                                " on carry its MAC", false});
@@ -100,6 +107,26 @@ void SettingsKeeper::write_anchor() {
     // the disk is full: the log is ahead of the anchor, which the next start
     // accepts (the anchored entry is still in it); the next entry tries again
   }
+}
+
+// Under mu_: the configuration's metrological items against those the box
+// last started with (none anchored: taken as they are).
+void SettingsKeeper::check_items(bool first, bool was_sealed) {
+  std::string changed;
+  for (const auto& [k, v] : c_.items)
+    if (const auto it = anchor_.config.find(k); it == anchor_.config.end() || it->second != v)
+      changed += (changed.empty() ? "" : ", ") + k;
+  if (first || anchor_.config.empty() || changed.empty()) {
+    anchor_.config = c_.items;  // written with the next entry
+    return;
+  }
+  if (was_sealed) {
+    const std::string why = "sealed: the configuration's " + changed + " differ from what the box was sealed with";
+    append({"config_refused", "box", "", "", why, false});
+    throw SealedConfigError(why + " (unseal to change them)");
+  }
+  anchor_.config = c_.items;
+  append({"config_change", "box", "", "", changed + " changed in the configuration", true});
 }
 
 // Under mu_: an unseal with the key (or, with no seal key configured, any

@@ -7,8 +7,9 @@
 // non-resettable event counter).
 //
 //   file = JSON {"seq", "hash", "audit_counter", "sealed", "seal_set", "mac_from",
-//                "broken", "broken_why", "acknowledged_seq"} TAB hex(HMAC) LF
+//                "broken", "broken_why", "acknowledged_seq", "config"} TAB hex(HMAC) LF
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,6 +28,7 @@ struct AuditAnchor {
   bool broken = false;              // audit_trail_broken, latched until an unseal with the key
   std::string broken_why;
   std::uint64_t acknowledged_seq = 0;  // damage of the log before this seq was seen and cleared
+  std::map<std::string, std::string> config;  // the run configuration's metrological items, as last started with
 };
 
 [[nodiscard]] std::string encode_anchor(const AuditAnchor& a, std::string_view key);
