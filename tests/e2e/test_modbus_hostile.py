@@ -175,7 +175,7 @@ def test_hostile_clients_stall_neither_a_10hz_poller_nor_the_loop(daemon, scene,
         assert worst < 0.100
         assert values["measurements_total"] - first >= 8  # 8 s at 0.5 s
         assert hostile.slow_closed >= 2  # its frame never completes, its connection is closed
-        assert hostile.crowd_opened >= 80 and hostile.crowd_closed >= hostile.crowd_opened - 80  # the idle make way
+        assert hostile.crowd_closed > 80  # the idle make way, again and again (none closed: no limit)
         assert hostile.flood_closed
         assert pings >= 8
     finally:

@@ -152,8 +152,7 @@ inline int rounded(const Pass& s, const Disparity& disp, int x, int y) {
 // A sample whose own pixel matches within kSureBits at its disparity is
 // matched, whatever its neighbours do: its 3x3 cost is taken as nine times
 // its own (under the suspects' floor, so never a suspect), and only the
-// others are costed over 3x3. On the 1.6 MP synthetic pair that spares
-// the 3x3 cost of ... of the samples.
+// others are costed over 3x3.
 constexpr int kSureBits = 2;
 
 // The rounded disparities, costs, cost sums, histograms and whether any
