@@ -154,7 +154,7 @@ TEST(Refine, UpdateMatchesScalarIncludingClampsAndSignedZeros) {
   }
 }
 
-TEST(Refine, EdgesAndSmoothingMatchScalar) {
+TEST(Refine, EdgesSmoothingAndTheLocalFrameMatchScalar) {
   Rng r;
   for (int trial = 0; trial < 200; ++trial) {
     const int w = r.pick(1, 90);
@@ -184,7 +184,17 @@ TEST(Refine, EdgesAndSmoothingMatchScalar) {
     std::vector<float> down_want(n);
     smooth_along_scalar(grey.data() + 2, 0, w, along_want.data());
     smooth_down_scalar(five_rows, 0, w, offset, scale, down_want.data());
-    const RowMoments moments_want = row_moments_scalar(grey.data() + 2, 0, w);
+    // window sums of 225 grey levels and of their squares (a flat window,
+    // whose variance rounds below zero, among them) and smoothed values
+    std::vector<std::int32_t> h1(n), h2(n);
+    std::vector<float> frame_in(n), frame_want(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      h1[i] = static_cast<std::int32_t>(r.pick(0, 225 * 255));
+      const double m = h1[i] / 225.0;
+      h2[i] = r.pick(0, 4) == 0 ? static_cast<std::int32_t>(225 * m * m) : static_cast<std::int32_t>(225 * m * m + r.pick(0, 225 * 4000));
+      frame_in[i] = frame_want[i] = static_cast<float>(r.pick(0, 65280));
+    }
+    local_frame_scalar(h1.data(), h2.data(), 0, w, 1.0f / 225.0f, 2.0f, frame_want.data());
     for_each_target([&] {
       std::fill(got.begin(), got.end(), 7);
       edges(rows[0].data(), rows[1].data(), rows[2].data(), w, 1.0f, got.data());
@@ -195,9 +205,9 @@ TEST(Refine, EdgesAndSmoothingMatchScalar) {
       smooth_down(five_rows, w, offset, scale, down.data());
       ASSERT_EQ(along, along_want);
       expect_same_bits(down, down_want, "down");
-      const RowMoments m = row_moments(grey.data() + 2, w);
-      ASSERT_EQ(m.sum, moments_want.sum);
-      ASSERT_EQ(m.sum_sq, moments_want.sum_sq);
+      std::vector<float> frame = frame_in;
+      local_frame(h1.data(), h2.data(), w, 1.0f / 225.0f, 2.0f, frame.data());
+      expect_same_bits(frame, frame_want, "local frame");
     });
   }
 }

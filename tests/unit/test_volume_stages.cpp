@@ -197,8 +197,9 @@ struct SkirtScene {
   NoiseFloor nf;
 };
 
-SkirtScene skirt_scene(double skirt_px, double dip_from, double dip_to, unsigned seed) {
-  const int W = 240, H = 240;
+SkirtScene skirt_scene(double skirt_px, double dip_from, double dip_to, unsigned seed, int size = 240,
+                       double core_px = 60, double decay_px = 10) {
+  const int W = size, H = size;
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 0.05);
   SkirtScene s;
@@ -208,10 +209,10 @@ SkirtScene skirt_scene(double skirt_px, double dip_from, double dip_to, unsigned
   s.reg.region.reset(W, H);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      const double r = std::hypot(x - 120.0, y - 120.0), k = r - 60;
-      s.reg.core.at(x, y) = r <= 60;
+      const double r = std::hypot(x - 0.5 * size, y - 0.5 * size), k = r - core_px;
+      s.reg.core.at(x, y) = r <= core_px;
       const bool dip = k > dip_from && k <= dip_to;
-      s.e.raw.at(x, y) = static_cast<float>((r <= 60 ? 3.0 : dip ? 0.0 : skirt_px * std::exp(-k / 10)) + n(rng));
+      s.e.raw.at(x, y) = static_cast<float>((r <= core_px ? 3.0 : dip ? 0.0 : skirt_px * std::exp(-k / decay_px)) + n(rng));
     }
   s.meas.reset(W, H);
   s.meas.fill(1);
@@ -249,6 +250,36 @@ TEST(Skirt, LowRingsNextToTheCoreDoNotEndIt) {
   SkirtScene s = skirt_scene(0.2, 3, 6, 7);
   const Skirt sk = grow_skirt(s.e, s.nf, s.meas, {}, s.reg);
   EXPECT_GE(sk.rings, 17);
+}
+
+// A pile whose skirt covers most of the view (0.15 px e^(-k / 30) past a
+// core of 40 px, over a floor of noise 0.05 px at offset 0): the peak over
+// the whole view sits on the skirt's low rings; read beyond the skirt, the
+// offset is the floor's, and the skirt grown from it reaches further.
+TEST(NoiseFloor, BeyondAWideSkirtTheOffsetIsTheFloors) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const int W = 400, H = 400;
+  SkirtScene s = skirt_scene(0.15, 0, 0, seed, W, 40, 30);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) s.e.smooth.at(x, y) = s.e.raw.at(x, y);
+  NoiseFloor nf = noise_floor(s.e, {});
+  ASSERT_TRUE(nf.found);
+  EXPECT_GT(nf.offset_px, 0.008);  // the skirt's low rings, not the floor (0.0095-0.011 over 40 draws)
+  const SkirtParams sp;
+  const Skirt first = grow_skirt(s.e, nf, s.meas, sp, s.reg);
+  for (int i = 0; i < 3; ++i) {
+    const NoiseFloor beyond = noise_floor_beyond(s.e, s.reg.region, sp.block_rings * sp.patience, 0.02, {});
+    ASSERT_TRUE(beyond.found) << i;
+    nf.offset_px = beyond.offset_px;
+    (void)grow_skirt(s.e, nf, s.meas, sp, s.reg);
+  }
+  EXPECT_NEAR(nf.offset_px, 0.0, 0.004);  // 0.0013-0.0034 over 40 draws
+  EXPECT_GE(grow_skirt(s.e, nf, s.meas, sp, s.reg).rings, first.rings + sp.block_rings);
+  // nothing beyond: no floor to read
+  Gray8 all(W, H);
+  all.fill(1);
+  EXPECT_FALSE(noise_floor_beyond(s.e, all, 14, 0.02, {}).found);
 }
 
 TEST(Region, FalseMatchesAreDroppedAndAStepIsNot) {

@@ -152,7 +152,7 @@ nlohmann::ordered_json result_json(const Measurement& meas, const core::Material
                       {"sigma_raw_px", m.noise.sigma_raw_px}, {"empty_fraction", m.noise.empty_fraction},
                       {"below_fraction", m.noise.below_fraction}};
   j["skirt"] = {{"rings", m.skirt.rings}, {"last_mean_px", m.skirt.last_mean_px}, {"blocks", m.skirt.blocks}, {"decay_ratio", m.skirt.decay_ratio},
-                {"tail_m3", m.skirt_tail_m3}};
+                {"tail_m3", m.skirt_tail_m3}, {"past_unmeasured_m3", m.skirt_past_unmeasured_m3}};
   {
     nlohmann::ordered_json u;
     for (const auto& [k, v] : m.uncertainty.components) u[k] = v;

@@ -17,7 +17,7 @@ namespace sw::core {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr double kMaxHeightSigmaPx = 4.5;
+constexpr double kMaxHeightSigmaPx = 3.25;
 constexpr double kPlaneInlierPx = 0.3;    // the plane fit's inlier band in disparity (see reference_stage)
 // The prism cross-check's points: its Delaunay triangulation of 12000 took
 // 40 ms at 1.6 MP, beside an integral of 15; 6000 keep it a check of the
@@ -435,8 +435,10 @@ Integral integrate(const Rectification& rect, const Plane3& floor, const Region&
 // Robust maximum of the vertical thickness above the tare, after a
 // normalised Gaussian of kMaxHeightSigmaPx over the region: the maximum of
 // raw values is biased upwards by the apex's disparity noise (+1..6 % on
-// the catalogue), more smoothing rounds the apex down; 4.5 px balanced the
-// two on the catalogue (all 12 within 1 %).
+// the catalogue), more smoothing rounds the apex down; 3.25 px balances
+// the two on the catalogue (all 12 within 0.95 %; 3 px: the fine stones
+// +1.04 %; 4.5 px, which balanced the noisier matches of a globally
+// normalised refinement, left the small piles 1.39 % low).
 double max_height(const Rectification& rect, const Plane3& floor, const Region& reg, const Plane<float>& z_filled,
                   const TareGrid& g) {
   const int W = reg.region.width(), H = reg.region.height();
@@ -585,8 +587,41 @@ SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, const SkirtPara
   return t;
 }
 
-Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, double skirt_m3, double unmeasured_m3,
-                               const NoiseFloor& nf, const MeasureParams& p) {
+// The skirt past where its rings met the unmeasured area (the frame's
+// edge, the band): each outline pixel of the region there that is not the
+// core's carries on beyond it as the skirt decays, block to block by the
+// measured ratio r, over b (1 / (1 - r) - 1/2) pixels (-b / ln r to
+// O(1 - r), without libm) of its excess above the floor. A known one-sided
+// effect like the tail, so corrected for and counted at half; where no
+// decay is measured the slowest accepted one bounds it (uncertainty only).
+// The excess is the smoothed one, summed signed (its noise averages over
+// the edge; the sum is kept from going negative).
+SkirtTail skirt_past_unmeasured(const Rectification& rect, const Region& reg, const Gray8& measurable, const Excess& e,
+                                const NoiseFloor& nf, const Skirt& sk, const SkirtParams& sp, double camera_height) {
+  const Contact edge = region_contact(reg.region, measurable);
+  double sum_px = 0;
+  for (const auto& [x, y] : edge.contact) {
+    const float a = e.smooth.at(x, y);
+    if (!reg.core.at(x, y) && std::isfinite(a)) sum_px += a - nf.offset_px;
+  }
+  SkirtTail t;
+  if (sum_px <= 0) return t;
+  const bool decays = sk.blocks >= 2 && sk.decay_ratio > 0 && sk.decay_ratio <= kMaxDecayRatio;
+  const double r = decays ? sk.decay_ratio : kMaxDecayRatio;
+  const double reach_px = sp.block_rings * (1.0 / (1.0 - r) - 0.5);
+  const double z4 = camera_height * camera_height * camera_height * camera_height;
+  const double v = sum_px * reach_px * z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  if (decays) {
+    t.correction_m3 = v;
+    t.standard_m3 = 0.5 * v;
+  } else {
+    t.standard_m3 = v / std::sqrt(3.0);
+  }
+  return t;
+}
+
+Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, double skirt_m3, double skirt_edge_m3,
+                               double unmeasured_m3, const NoiseFloor& nf, const MeasureParams& p) {
   const double k = 1.0 / (rect.f * rect.f * rect.f * rect.baseline);  // dV/dd = z^4 / (f^2 f B)
   const double sqrt3 = std::sqrt(3.0);
   Uncertainty u;
@@ -597,8 +632,27 @@ Uncertainty volume_uncertainty(const Rectification& rect, const Integral& s, dou
   add_component(u, "calibration", std::fabs(s.volume) * root_sum_sq(3 * p.calib_b_rel_u, p.calib_f_rel_u));
   add_component(u, "filled", p.fill_rel_u * std::fabs(s.filled_volume));
   add_component(u, "skirt_below_noise_floor", skirt_m3);
+  add_component(u, "skirt_past_unmeasured", skirt_edge_m3);
   add_component(u, "unmeasured_edge", unmeasured_m3 / sqrt3);
   return u;
+}
+
+// The floor's offset read again beyond the skirt and the skirt grown again
+// from it, until the offset holds to kFloorRefitTolPx (a tenth of the
+// refinement's bias bound), at most kFloorRefits times: each skirt reaches
+// further, so the floor beyond it holds less of the skirt. Read beyond the
+// rings that ended the skirt (patience blocks), on at least
+// min_empty_fraction of the view.
+constexpr int kFloorRefits = 3;
+constexpr double kFloorRefitTolPx = 0.001;
+void refit_floor_beyond(const Excess& e, const Gray8& measurable, const SkirtParams& sp, const MeasureParams& p,
+                        NoiseFloor& nf, Region& reg, Skirt& sk) {
+  for (int i = 0; i < kFloorRefits; ++i) {
+    const NoiseFloor beyond = noise_floor_beyond(e, reg.region, sp.block_rings * sp.patience, p.min_empty_fraction, p.noise);
+    if (!beyond.found || std::fabs(beyond.offset_px - nf.offset_px) < kFloorRefitTolPx) return;
+    nf.offset_px = beyond.offset_px;
+    sk = grow_skirt(e, nf, measurable, sp, reg);
+  }
 }
 
 std::uint32_t reference_gates(const NoiseFloor& nf, const MeasureResult& r, const MeasureParams& p) {
@@ -672,6 +726,7 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
   sp.corr_px = p.noise_corr_px;
   sp.boundary_rings = p.smooth_px;
   r.skirt = grow_skirt(e, r.noise, r.measurable, sp, reg);
+  refit_floor_beyond(e, r.measurable, sp, p, r.noise, reg, r.skirt);
   t0 = stamp(r, "skirt", t0);
   const Contact contact = region_contact(reg.core, r.measurable);
   r.region_px = reg.region_px;
@@ -724,13 +779,17 @@ MeasureResult measure_volume(const Rectification& rect, const Disparity& tare, c
 
   const double unseen = unmeasured_edge_bound(rect, contact, r.height, z_ref, p);
   const SkirtTail tail = skirt_tail(rect, r.skirt, sp, h_cam);
-  r.uncertainty = volume_uncertainty(rect, s, tail.standard_m3, unseen, r.noise, p);
+  const SkirtTail past = skirt_past_unmeasured(rect, reg, r.measurable, e, r.noise, r.skirt, sp, h_cam);
+  r.uncertainty = volume_uncertainty(rect, s, tail.standard_m3, past.standard_m3, unseen, r.noise, p);
   r.volume_u_m3 = r.uncertainty.expanded_m3;
   r.skirt_tail_m3 = tail.correction_m3;
-  if (unseen > p.max_unmeasured_share * std::fabs(r.volume_m3)) r.inconsistent |= kUnmeasuredContact;
+  r.skirt_past_unmeasured_m3 = past.correction_m3;
+  if (unseen > p.max_unmeasured_share * std::fabs(r.volume_m3) ||
+      std::max(past.correction_m3, past.standard_m3) > p.max_skirt_past_share * std::fabs(r.volume_m3))
+    r.inconsistent |= kUnmeasuredContact;
   const double prism_u = 2.0 * p.prism_rel_u * std::fabs(r.volume_m3);
   if (std::fabs(r.volume_prism_m3 - r.volume_m3) > root_sum_sq(r.volume_u_m3, prism_u)) r.inconsistent |= kPrismDisagrees;
-  r.volume_m3 += r.skirt_tail_m3;  // both integrals stop at the last ring: the tail past it, added to the result
+  r.volume_m3 += r.skirt_tail_m3 + r.skirt_past_unmeasured_m3;  // both integrals stop at the last ring and the unmeasured edge
   r.mean_height_m = r.footprint_area_m2 > 0 ? r.volume_m3 / r.footprint_area_m2 : 0;
   (void)f;
   (void)stamp(r, "uncertainty", t0);

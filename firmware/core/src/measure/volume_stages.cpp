@@ -84,13 +84,14 @@ constexpr int kSigmaBins = 4096;
 // a quarter of the frame is 400 000 samples at 1.6 MP, and the floor's
 // errors are correlated over 7 x 7 pixels anyway.
 constexpr int kNoiseStride = 2;
-double sigma_below(const Plane<float>& m, double centre, double span) {
+double sigma_below(const Plane<float>& m, double centre, double span, const Gray8* skip = nullptr) {
   std::vector<long> hist(kSigmaBins, 0);
   long n = 0;
   const double scale = kSigmaBins / span;
   for (int y = 0; y < m.height(); y += kNoiseStride) {
     const float* row = m.row(y);
     for (int x = 0; x < m.width(); x += kNoiseStride) {
+      if (skip && skip->at(x, y)) continue;
       const double d = centre - row[x];  // +inf values give -inf: out
       if (!(d > 0 && d <= span)) continue;
       ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
@@ -105,13 +106,14 @@ double sigma_below(const Plane<float>& m, double centre, double span) {
 }
 
 // The median of the values within `half` of `centre`, by a histogram as above.
-double median_near(const Plane<float>& m, double centre, double half) {
+double median_near(const Plane<float>& m, double centre, double half, const Gray8* skip = nullptr) {
   std::vector<long> hist(kSigmaBins, 0);
   long n = 0;
   const double scale = kSigmaBins / (2 * half);
   for (int y = 0; y < m.height(); y += kNoiseStride) {
     const float* row = m.row(y);
     for (int x = 0; x < m.width(); x += kNoiseStride) {
+      if (skip && skip->at(x, y)) continue;
       const double d = row[x] - (centre - half);
       if (!(d >= 0 && d < 2 * half)) continue;
       ++hist[static_cast<std::size_t>(std::min(kSigmaBins - 1.0, d * scale))];
@@ -175,22 +177,25 @@ Excess excess_over_reference(const Plane<float>& z_load, const Plane<float>& z_r
   return e;
 }
 
-NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
-  NoiseFloor nf;
-  const Plane<float>& s = e.smooth;
+namespace {
+
+// The empty floor's level: the peak of the smoothed excess's histogram
+// (smoothed over 5 bins) within search_px of zero, refined to the median
+// within 3 sigma of it, over the known pixels not in `skip`; `known`
+// counts them. False when there is no peak (under a tenth of a per cent of
+// them a bin).
+bool floor_peak(const Plane<float>& s, const Gray8* skip, const NoiseFloorParams& p, double& centre, long& known) {
   const int bins = std::max(8, static_cast<int>(2 * p.search_px / p.bin_px));
   std::vector<double> hist(static_cast<std::size_t>(bins), 0.0);
-  long known = 0;
+  known = 0;
   for (int y = 0; y < s.height(); y += kNoiseStride)
     for (int x = 0; x < s.width(); x += kNoiseStride) {
       const float a = s.at(x, y);
-      if (!std::isfinite(a)) continue;
+      if (!std::isfinite(a) || (skip && skip->at(x, y))) continue;
       ++known;
       const double u = (a + p.search_px) / p.bin_px;
       if (u >= 0 && u < bins) hist[static_cast<std::size_t>(u)] += 1;
     }
-  if (known == 0) return nf;
-  // the peak of the histogram smoothed over 5 bins: the empty floor
   int best = -1;
   double best_v = 0;
   for (int b = 2; b + 2 < bins; ++b) {
@@ -202,11 +207,22 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
       best = b;
     }
   }
-  if (best < 0 || best_v < 0.01 * static_cast<double>(known)) return nf;  // no floor peak: a tenth of a per cent a bin
+  if (known == 0 || best < 0 || best_v < 0.01 * static_cast<double>(known)) return false;
+  centre = -p.search_px + (best + 0.5) * p.bin_px;
+  const double sigma = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px, skip));
+  centre = median_near(s, centre, 3 * sigma, skip);
+  return true;
+}
+
+}  // namespace
+
+NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
+  NoiseFloor nf;
+  const Plane<float>& s = e.smooth;
+  double centre = 0;
+  long known = 0;
+  if (!floor_peak(s, nullptr, p, centre, known)) return nf;
   nf.found = true;
-  double centre = -p.search_px + (best + 0.5) * p.bin_px;
-  const double sigma = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px));
-  centre = median_near(s, centre, 3 * sigma);  // refined: the median within 3 sigma of the peak
   nf.offset_px = centre;
   nf.sigma_px = std::max(p.min_sigma_px, sigma_below(s, centre, p.search_px));
   nf.sigma_raw_px = std::max(p.min_sigma_px, sigma_below(e.raw, centre, 2 * p.search_px));
@@ -220,6 +236,52 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
     }
   nf.empty_fraction = static_cast<double>(empty) / static_cast<double>(known);
   nf.below_fraction = static_cast<double>(below) / static_cast<double>(known);
+  return nf;
+}
+
+namespace {
+
+// `m` dilated by a (2r + 1)^2 square: along the rows, then down the
+// columns, each by a running count.
+Gray8 dilated(const Gray8& m, int r) {
+  const int W = m.width(), H = m.height();
+  Gray8 along(W, H), out(W, H);
+  for (int y = 0; y < H; ++y) {
+    int n = 0;
+    for (int x = 0; x < std::min(W, r); ++x) n += m.at(x, y) ? 1 : 0;
+    for (int x = 0; x < W; ++x) {
+      if (x + r < W) n += m.at(x + r, y) ? 1 : 0;
+      if (x - r - 1 >= 0) n -= m.at(x - r - 1, y) ? 1 : 0;
+      along.at(x, y) = n > 0;
+    }
+  }
+  std::vector<int> n(static_cast<std::size_t>(W), 0);
+  for (int y = 0; y < std::min(H, r); ++y)
+    for (int x = 0; x < W; ++x) n[static_cast<std::size_t>(x)] += along.at(x, y);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      int& c = n[static_cast<std::size_t>(x)];
+      if (y + r < H) c += along.at(x, y + r);
+      if (y - r - 1 >= 0) c -= along.at(x, y - r - 1);
+      out.at(x, y) = c > 0;
+    }
+  return out;
+}
+
+}  // namespace
+
+NoiseFloor noise_floor_beyond(const Excess& e, const Gray8& region, int margin_px, double min_share,
+                              const NoiseFloorParams& p) {
+  NoiseFloor nf;
+  const Gray8 near = dilated(region, margin_px);
+  long view = 0, beyond = 0;
+  for (int y = 0; y < e.smooth.height(); y += kNoiseStride)
+    for (int x = 0; x < e.smooth.width(); x += kNoiseStride) view += std::isfinite(e.smooth.at(x, y)) ? 1 : 0;
+  double centre = 0;
+  if (!floor_peak(e.smooth, &near, p, centre, beyond) || static_cast<double>(beyond) < min_share * static_cast<double>(view))
+    return nf;
+  nf.found = true;
+  nf.offset_px = centre;
   return nf;
 }
 

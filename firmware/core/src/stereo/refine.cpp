@@ -13,8 +13,11 @@
 namespace sw::core {
 namespace {
 
-// Below this summed squared gradient (normalised units) a window has no
-// texture to refine from: keep the cost-curve estimate.
+// Below this summed squared gradient (locally normalised units) a window
+// has no texture to refine from: keep the cost-curve estimate. Globally
+// normalised, a third of a low-contrast floor fell under it and kept the
+// cost-curve fit's locking (+-0.1 px); locally normalised, hardly a window
+// does (a tenth of it refined the same volume to 0.01 %).
 constexpr float kMinHessian = 0.5f;
 // A refined value stays within this distance of the cost-curve estimate, so
 // one bad window cannot throw a pixel far.
@@ -36,33 +39,33 @@ void replicate_ends(float* r, int w) {
   r[w] = r[w + 1] = r[w - 1];
 }
 
-// The image smoothed by the binomial 1-4-6-4-1 (sigma = 1 px), separable,
-// and normalised to (g - mean) / deviation of the image. The smoothing
-// takes out the content near the sampling limit, where every interpolant's
-// position error is largest. It runs in integers, exactly (not
-// cv::GaussianBlur, whose SIMD paths may round differently per
-// architecture), and the normalisation is one subtraction and one product
-// per pixel in float: the same bits everywhere. Smoothing and normalising
-// commute (the weights sum to 256 x 256); the mean and deviation come from
-// exact integer sums. One pass: a ring of five rows smoothed along feeds
-// each output row.
-FloatImage prepared(const Gray8& img) {
+// Each pixel's photometric frame: the mean and deviation of the smoothed
+// image over the (2 kLocalRadius + 1)^2 pixels around it. The two cameras
+// see a surface through different parts of their lenses (vignetting), with
+// their own gain and offset and the same ambient light: a global
+// normalisation leaves a local gain and offset mismatch, and its residual,
+// correlated with the gradient, moved the estimate by up to a tenth of a
+// pixel in blobs of the texture's size (0.09 px deviation of a 15 px mean,
+// against 0.06 with the mismatch taken out of the render). Locally
+// normalised, a shifted copy stays a shifted copy whatever the gain and
+// offset. 15 x 15: twice the refinement's window, so the frame barely moves
+// within it. kMinLocalSd: a window flatter than two grey levels is noise and
+// is not scaled up further.
+constexpr int kLocalRadius = 7;
+constexpr float kMinLocalSd = 2.0f;
+
+// The binomial 1-4-6-4-1 smoothing (sigma = 1 px), separable, in
+// integers, exactly (not cv::GaussianBlur, whose SIMD paths may round
+// differently per architecture): one pass, a ring of five rows smoothed
+// along feeding each output row; the sums (up to 256 x 255) are exact in
+// float. The smoothing takes out the content near the sampling limit,
+// where every interpolant's position error is largest.
+FloatImage smoothed(const Gray8& img) {
   FloatImage f;
   f.w = img.width();
   f.h = img.height();
   f.v.resize(static_cast<std::size_t>(f.w + 4) * f.h);
   const auto w = static_cast<std::size_t>(f.w);
-  std::uint64_t s = 0, ss = 0;
-  for (int y = 0; y < f.h; ++y) {
-    const refine_rows::RowMoments m = refine_rows::row_moments(img.row(y), f.w);
-    s += m.sum;
-    ss += m.sum_sq;
-  }
-  const double n = static_cast<double>(f.w) * f.h;
-  const double mean = static_cast<double>(s) / n;
-  const double sd = std::sqrt(std::max(1e-6, static_cast<double>(ss) / n - mean * mean));
-  const auto offset = static_cast<float>(256.0 * mean), scale = static_cast<float>(1.0 / (256.0 * sd));
-
   std::vector<std::uint8_t> padded(w + 4);
   std::array<std::vector<std::uint16_t>, 5> ring;
   for (auto& r : ring) r.resize(w);
@@ -78,9 +81,67 @@ FloatImage prepared(const Gray8& img) {
     if (y + 2 < f.h) smooth_row_along(y + 2);
     const std::uint16_t* rows[5];
     for (int k = 0; k < 5; ++k) rows[k] = ring[static_cast<std::size_t>(std::clamp(y - 2 + k, 0, f.h - 1) % 5)].data();
-    refine_rows::smooth_down(rows, f.w, offset, scale, f.row(y));
-    replicate_ends(f.row(y), f.w);
+    refine_rows::smooth_down(rows, f.w, 0.0f, 1.0f, f.row(y));
   }
+  return f;
+}
+
+// The smoothed image in its local frame, in place: (s - 256 mean) /
+// (256 max(deviation, kMinLocalSd)), the mean and deviation those of the
+// grey levels over the window (the smoothing's weights sum to 256; any
+// smooth frame serves, as long as both images get the same). The window
+// sums are exact integers (at most 225 x 255^2 < 2^24, so exact in float
+// too), slid down the columns and along the rows, rows and columns past
+// the ends repeated; the rest is one fixed sequence of IEEE operations per
+// pixel (correctly rounded square root and division, refine_rows::
+// local_frame): the same bits everywhere.
+void normalise_locally(const Gray8& img, FloatImage& f) {
+  const int W = f.w, H = f.h, R = kLocalRadius, span = 2 * R + 1;
+  const float inv_n = 1.0f / static_cast<float>(span * span);
+  std::vector<std::int32_t> c1(static_cast<std::size_t>(W + 2 * R), 0), c2(c1.size(), 0);  // column sums, ends repeated
+  std::vector<std::int32_t> h1(static_cast<std::size_t>(W)), h2(h1.size());
+  auto column_add = [&](int y, std::int32_t sign) {
+    const std::uint8_t* g = img.row(std::clamp(y, 0, H - 1));
+    for (int x = 0; x < W; ++x) {
+      const std::int32_t v = g[x];
+      c1[static_cast<std::size_t>(x + R)] += sign * v;
+      c2[static_cast<std::size_t>(x + R)] += sign * v * v;
+    }
+  };
+  for (int k = -R; k <= R; ++k) column_add(k, 1);
+  for (int y = 0; y < H; ++y) {
+    if (y > 0) {
+      column_add(y + R, 1);
+      column_add(y - 1 - R, -1);
+    }
+    for (int k = 0; k < R; ++k) {
+      c1[static_cast<std::size_t>(k)] = c1[static_cast<std::size_t>(R)];
+      c2[static_cast<std::size_t>(k)] = c2[static_cast<std::size_t>(R)];
+      c1[static_cast<std::size_t>(W + R + k)] = c1[static_cast<std::size_t>(W + R - 1)];
+      c2[static_cast<std::size_t>(W + R + k)] = c2[static_cast<std::size_t>(W + R - 1)];
+    }
+    std::int32_t s1 = 0, s2 = 0;
+    for (int k = 0; k < span; ++k) {
+      s1 += c1[static_cast<std::size_t>(k)];
+      s2 += c2[static_cast<std::size_t>(k)];
+    }
+    for (int x = 0; x < W; ++x) {
+      h1[static_cast<std::size_t>(x)] = s1;
+      h2[static_cast<std::size_t>(x)] = s2;
+      if (x + 1 < W) {
+        s1 += c1[static_cast<std::size_t>(x + span)] - c1[static_cast<std::size_t>(x)];
+        s2 += c2[static_cast<std::size_t>(x + span)] - c2[static_cast<std::size_t>(x)];
+      }
+    }
+    float* out = f.row(y);
+    refine_rows::local_frame(h1.data(), h2.data(), W, inv_n, kMinLocalSd, out);
+    replicate_ends(out, W);
+  }
+}
+
+FloatImage prepared(const Gray8& img) {
+  FloatImage f = smoothed(img);
+  normalise_locally(img, f);
   return f;
 }
 

@@ -107,13 +107,14 @@ void smooth_down_scalar(const std::uint16_t* const* rows, int x0, int x1, float 
   }
 }
 
-RowMoments row_moments_scalar(const std::uint8_t* in, int x0, int x1) {
-  RowMoments m;
+void local_frame_scalar(const std::int32_t* h1, const std::int32_t* h2, int x0, int x1, float inv_n, float min_sd,
+                        float* out) {
   for (int x = x0; x < x1; ++x) {
-    m.sum += in[x];
-    m.sum_sq += static_cast<std::uint64_t>(in[x]) * in[x];
+    const float m = static_cast<float>(h1[x]) * inv_n;
+    const float v = static_cast<float>(h2[x]) * inv_n - m * m;
+    const float sd = std::max(std::sqrt(std::max(v, 0.0f)), min_sd);
+    out[x] = (out[x] - 256.0f * m) / (256.0f * sd);
   }
-  return m;
 }
 
 }  // namespace sw::core::refine_rows
@@ -356,23 +357,19 @@ void SmoothDown(const std::uint16_t* const* rows, int w, float offset, float sca
   smooth_down_scalar(rows, x, w, offset, scale, out);
 }
 
-RowMoments MomentsOfRow(const std::uint8_t* in, int w) {
-  const hn::ScalableTag<std::uint32_t> d32;
-  const hn::Rebind<std::uint8_t, decltype(d32)> d8;
-  const int N = static_cast<int>(hn::Lanes(d32));
-  // at most w values of up to 255^2 in all: 32 bits hold rows of 66,000
-  // pixels
-  auto s = hn::Zero(d32), ss = hn::Zero(d32);
+void LocalFrame(const std::int32_t* h1, const std::int32_t* h2, int w, float inv_n, float min_sd, float* out) {
+  const DF df;
+  const DI di;
+  const int N = static_cast<int>(hn::Lanes(df));
+  const auto vn = hn::Set(df, inv_n), vmin = hn::Set(df, min_sd), k256 = hn::Set(df, 256.0f), zero = hn::Zero(df);
   int x = 0;
   for (; x + N <= w; x += N) {
-    const auto g = hn::PromoteTo(d32, hn::LoadU(d8, in + x));
-    s = hn::Add(s, g);
-    ss = hn::Add(ss, hn::Mul(g, g));
+    const auto m = hn::Mul(hn::ConvertTo(df, hn::LoadU(di, h1 + x)), vn);
+    const auto v = hn::Sub(hn::Mul(hn::ConvertTo(df, hn::LoadU(di, h2 + x)), vn), hn::Mul(m, m));
+    const auto sd = hn::Max(hn::Sqrt(hn::Max(v, zero)), vmin);
+    hn::StoreU(hn::Div(hn::Sub(hn::LoadU(df, out + x), hn::Mul(k256, m)), hn::Mul(k256, sd)), df, out + x);
   }
-  RowMoments m = row_moments_scalar(in, x, w);
-  m.sum += hn::GetLane(hn::SumOfLanes(d32, s));  // the lanes' total fits 32 bits too
-  m.sum_sq += hn::GetLane(hn::SumOfLanes(d32, ss));
-  return m;
+  local_frame_scalar(h1, h2, x, w, inv_n, min_sd, out);
 }
 
 }  // namespace sw::core::refine_rows::HWY_NAMESPACE
@@ -387,7 +384,7 @@ HWY_EXPORT(UpdateRow);
 HWY_EXPORT(Edges);
 HWY_EXPORT(SmoothAlong);
 HWY_EXPORT(SmoothDown);
-HWY_EXPORT(MomentsOfRow);
+HWY_EXPORT(LocalFrame);
 
 void terms(const float* il, const float* ir, int w, const float* d, const std::uint8_t* use, float* rj, float* jj,
            float* jjd) {
@@ -403,6 +400,8 @@ void smooth_along(const std::uint8_t* in, int w, std::uint16_t* out) { HWY_DYNAM
 void smooth_down(const std::uint16_t* const* rows, int w, float offset, float scale, float* out) {
   HWY_DYNAMIC_DISPATCH(SmoothDown)(rows, w, offset, scale, out);
 }
-RowMoments row_moments(const std::uint8_t* in, int w) { return HWY_DYNAMIC_DISPATCH(MomentsOfRow)(in, w); }
+void local_frame(const std::int32_t* h1, const std::int32_t* h2, int w, float inv_n, float min_sd, float* out) {
+  HWY_DYNAMIC_DISPATCH(LocalFrame)(h1, h2, w, inv_n, min_sd, out);
+}
 }  // namespace sw::core::refine_rows
 #endif

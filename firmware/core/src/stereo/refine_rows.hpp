@@ -58,11 +58,12 @@ void smooth_along_scalar(const std::uint8_t* in, int x0, int x1, std::uint16_t* 
 void smooth_down(const std::uint16_t* const* rows, int w, float offset, float scale, float* out);
 void smooth_down_scalar(const std::uint16_t* const* rows, int x0, int x1, float offset, float scale, float* out);
 
-// Sums of the grey levels of a row and of their squares, exact.
-struct RowMoments {
-  std::uint64_t sum = 0, sum_sq = 0;
-};
-RowMoments row_moments(const std::uint8_t* in, int w);
-RowMoments row_moments_scalar(const std::uint8_t* in, int x0, int x1);
+// A row in its local frame (refine.cpp, normalise_locally): with h1, h2 the
+// window sums of the grey levels and of their squares, m = h1 inv_n and
+// v = h2 inv_n - m^2, out = (out - 256 m) / (256 max(sqrt(max(v, 0)),
+// min_sd)), in that order (square root and division correctly rounded).
+void local_frame(const std::int32_t* h1, const std::int32_t* h2, int w, float inv_n, float min_sd, float* out);
+void local_frame_scalar(const std::int32_t* h1, const std::int32_t* h2, int x0, int x1, float inv_n, float min_sd,
+                        float* out);
 
 }  // namespace sw::core::refine_rows

@@ -42,7 +42,7 @@ struct MeasureParams {
   int prism_stride = 4;              // prism cross-check: one point per stride x stride pixels
   double prism_max_edge = 5.0;       // drop triangles longer than this x stride x GSD (bridging)
   // Uncertainty inputs.
-  double subpixel_bias_px = 0.01;    // bound of the refinement's bias on planes (docs/disparity.md: worst 0.0075 px)
+  double subpixel_bias_px = 0.01;    // bound of the refinement's bias on planes (docs/disparity.md: worst 0.0097 px)
   int noise_corr_px = 7;             // disparity errors are correlated over about this square (the census
                                      // window and the aggregation's reach)
   double fill_rel_u = 0.1;           // interpolated depths: 10 % of the volume they carry, standard
@@ -59,6 +59,10 @@ struct MeasureParams {
   // past the contact (unmeasured_edge, its bound) exceeds this share of the
   // volume: a few outline pixels of a skirt in a frame corner are not.
   double max_unmeasured_share = 0.001;
+  // A skirt that runs into the unmeasured area is extrapolated past it
+  // (skirt_past_unmeasured) up to this share of the volume, half the 1 %
+  // target: more is a guess at what the box cannot see.
+  double max_skirt_past_share = 0.005;
   // The unmeasured area changed since the tare (by more than
   // unmeasured_change_px) in a compact blob larger than this share of the
   // frame (unmeasured_change): the band's false matches repeat while the
@@ -73,6 +77,7 @@ struct MeasureParams {
 struct MeasureResult {
   double volume_m3 = 0, volume_prism_m3 = 0, volume_u_m3 = 0;
   double skirt_tail_m3 = 0;          // the skirt past the region's last ring, included in volume_m3
+  double skirt_past_unmeasured_m3 = 0;  // the skirt past the unmeasured edge, included in volume_m3
   double max_height_m = 0, mean_height_m = 0, footprint_area_m2 = 0;
   double valid_fraction = 0, filled_fraction = 0;
   double camera_height_m = 0, tilt_deg = 0;

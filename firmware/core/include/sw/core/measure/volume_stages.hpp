@@ -51,6 +51,17 @@ struct NoiseFloorParams {
 };
 [[nodiscard]] NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p);
 
+// The empty floor's offset read again on the pixels more than `margin_px`
+// from `region`. Where a wide skirt covers much of the view, the peak over
+// the whole view sits on the skirt's low rings, not on the empty floor (a
+// skirt 0.17 m wide over 88 % of a 2.3 m view: offset 0.075 px against
+// the floor's own 0.003, and the skirt ended 3 mm high, 1.5 % of the
+// volume short). Only the offset is read there (found false when fewer
+// than min_share of the view's known pixels lie beyond); the deviations
+// come from the lower half of the peak, which material never reaches.
+[[nodiscard]] NoiseFloor noise_floor_beyond(const Excess& e, const Gray8& region, int margin_px, double min_share,
+                                            const NoiseFloorParams& p);
+
 // Material region: connected pixels whose smoothed excess is significant
 // against the noise floor (above offset + low_k sigma), kept when they hold
 // a seed (above offset + seed_k sigma) and at least min_px pixels; enclosed

@@ -8,9 +8,9 @@
 // right image sampled by a Catmull-Rom cubic after a binomial smoothing of
 // both; the normal equations are summed over a (2r+1)^2 window, each pixel
 // contributing at its own current disparity, which is exact for a locally
-// constant disparity. Images are normalised globally (mean, standard
-// deviation) first, so a gain and offset mismatch between the two cameras
-// does not bias the estimate. The row loops are SIMD (refine_rows.cpp);
+// constant disparity. Each image is normalised locally first (mean and
+// deviation over 15 x 15 pixels), so a gain and offset mismatch between the
+// two cameras, vignetting included, does not bias the estimate. The row loops are SIMD (refine_rows.cpp);
 // floating point runs in a fixed order, no fused multiply-add: identical
 // bits on every target, x86-64 and aarch64 (docs/disparity.md).
 #include "sw/core/image/plane.hpp"
