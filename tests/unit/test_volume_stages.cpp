@@ -282,6 +282,52 @@ TEST(NoiseFloor, BeyondAWideSkirtTheOffsetIsTheFloors) {
   EXPECT_FALSE(noise_floor_beyond(s.e, all, 14, 0.02, {}).found);
 }
 
+// A skirt cut by the edge of the measurable area, 40 px past the core:
+// what lies past the cut, read from the rings' decay, is the skirt's own
+// continuation there; a skirt that ends inside adds nothing; without a
+// measured decay it is a bound only.
+TEST(Skirt, PastTheUnmeasuredEdgeItGoesOnAtItsDecay) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const int size = 400;
+  const double core = 40, decay = 30, amp = 0.3, cut = 200 + core + 40;
+  SkirtScene s = skirt_scene(amp, 0, 0, seed, size, core, decay);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      s.e.smooth.at(x, y) = s.e.raw.at(x, y);
+      s.meas.at(x, y) = x < cut;
+    }
+  const Rectification rect = rig(size, size, 1.0, 1.0);  // dV/dd = 1 at a camera height of 1: pixel units
+  const SkirtParams sp;
+  const Skirt sk = grow_skirt(s.e, s.nf, s.meas, sp, s.reg);
+  ASSERT_GE(sk.blocks, 2);
+  const SkirtTail past = skirt_past_unmeasured(rect, s.reg, s.meas, s.e, s.nf, sk, sp, 1.0);
+  // the truth: the skirt's excess summed over the pixels past the cut
+  double truth = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = static_cast<int>(cut); x < size; ++x) {
+      const double k = std::hypot(x - 200.0, y - 200.0) - core;
+      truth += amp * std::exp(-k / decay);
+    }
+  // low by the chord: off the axis the skirt falls more slowly across the
+  // cut than along its rings (here -20 to -27 %); the correction's own
+  // uncertainty, half of it, covers that at k = 2
+  EXPECT_GT(past.correction_m3, 0.6 * truth) << truth;
+  EXPECT_LT(past.correction_m3, 1.05 * truth) << truth;
+  EXPECT_DOUBLE_EQ(past.standard_m3, 0.5 * past.correction_m3);
+  // no decay measured: a bound at the slowest accepted ratio, not a correction
+  Skirt flat = sk;
+  flat.blocks = 0;
+  const SkirtTail bound = skirt_past_unmeasured(rect, s.reg, s.meas, s.e, s.nf, flat, sp, 1.0);
+  EXPECT_EQ(bound.correction_m3, 0.0);
+  EXPECT_GT(bound.standard_m3, 0.0);
+  // all in view: nothing past
+  SkirtScene inside = skirt_scene(amp, 0, 0, seed, size, core, decay);
+  inside.meas.fill(1);
+  const Skirt sk_in = grow_skirt(inside.e, inside.nf, inside.meas, sp, inside.reg);
+  EXPECT_EQ(skirt_past_unmeasured(rect, inside.reg, inside.meas, inside.e, inside.nf, sk_in, sp, 1.0).standard_m3, 0.0);
+}
+
 TEST(Region, FalseMatchesAreDroppedAndAStepIsNot) {
   const int W = 200, H = 100;
   std::mt19937 rng(9);

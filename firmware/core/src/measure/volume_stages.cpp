@@ -507,6 +507,44 @@ Contact region_contact(const Gray8& core, const Gray8& measurable) {
   return c;
 }
 
+SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, const SkirtParams& sp, double camera_height) {
+  const double z4 = camera_height * camera_height * camera_height * camera_height;
+  const double dv = z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  const double n = static_cast<double>(sk.last_block_px);
+  SkirtTail t;
+  if (sk.blocks >= 2 && sk.decay_ratio > 0 && sk.decay_ratio <= kMaxDecayRatio) {
+    t.correction_m3 = sk.last_mean_px * n * sk.decay_ratio / (1.0 - sk.decay_ratio) * dv;
+    t.standard_m3 = 0.5 * t.correction_m3;
+  } else {
+    t.standard_m3 = sk.detect_px * n * sp.patience * dv / std::sqrt(3.0);
+  }
+  return t;
+}
+
+SkirtTail skirt_past_unmeasured(const Rectification& rect, const Region& reg, const Gray8& measurable, const Excess& e,
+                                const NoiseFloor& nf, const Skirt& sk, const SkirtParams& sp, double camera_height) {
+  const Contact edge = region_contact(reg.region, measurable);
+  double sum_px = 0;
+  for (const auto& [x, y] : edge.contact) {
+    const float a = e.smooth.at(x, y);
+    if (!reg.core.at(x, y) && std::isfinite(a)) sum_px += a - nf.offset_px;
+  }
+  SkirtTail t;
+  if (sum_px <= 0) return t;
+  const bool decays = sk.blocks >= 2 && sk.decay_ratio > 0 && sk.decay_ratio <= kMaxDecayRatio;
+  const double r = decays ? sk.decay_ratio : kMaxDecayRatio;
+  const double reach_px = sp.block_rings * (1.0 / (1.0 - r) - 0.5);
+  const double z4 = camera_height * camera_height * camera_height * camera_height;
+  const double v = sum_px * reach_px * z4 / (rect.f * rect.f * rect.f * rect.baseline);
+  if (decays) {
+    t.correction_m3 = v;
+    t.standard_m3 = 0.5 * v;
+  } else {
+    t.standard_m3 = v / std::sqrt(3.0);
+  }
+  return t;
+}
+
 double largest_compact_blob(const Plane<float>& changed);
 
 // The unmeasured area where a compact blob can be: the band at the left of

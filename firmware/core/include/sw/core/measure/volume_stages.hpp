@@ -138,6 +138,37 @@ struct Contact {
 };
 [[nodiscard]] Contact region_contact(const Gray8& core, const Gray8& measurable);
 
+// The skirt past the last significant block. Where the significant
+// blocks' means decay geometrically (ratio r from block to block, at most
+// kMaxDecayRatio), the tail is that sequence's remainder, m n r / (1 - r)
+// (m the last block's mean, n its pixels) in pixel units at the camera's
+// distance (dV/dd = z^4 / (f^3 B)): a known one-sided effect, so it is
+// added to the volume (GUM: correct, then count the correction's
+// uncertainty, half of it). Where no decay is measured, what the blocks
+// under the detection limit that ended the skirt could hide is a bound.
+// kMaxDecayRatio: a slower decay puts most of the tail more than ten
+// blocks past the last one read, too far to extrapolate to (over 59 random
+// scenes 0.8 left four wide skirts 0.2-0.5 % lower than 0.9 did, and 0.95
+// changed nothing more).
+inline constexpr double kMaxDecayRatio = 0.9;
+struct SkirtTail {
+  double correction_m3 = 0, standard_m3 = 0;
+};
+[[nodiscard]] SkirtTail skirt_tail(const Rectification& rect, const Skirt& sk, const SkirtParams& sp, double camera_height);
+
+// The skirt past where its rings met the unmeasured area (the frame's
+// edge, the band): each outline pixel of the region there that is not the
+// core's carries on beyond it as the skirt decays, block to block by the
+// measured ratio r, over b (1 / (1 - r) - 1/2) pixels (-b / ln r to
+// O(1 - r), without libm) of its excess above the floor. A known one-sided
+// effect like the tail, so corrected for and counted at half; where no
+// decay is measured the slowest accepted one bounds it (uncertainty only).
+// The excess is the smoothed one, summed signed (its noise averages over
+// the edge; the sum is kept from going negative).
+[[nodiscard]] SkirtTail skirt_past_unmeasured(const Rectification& rect, const Region& reg, const Gray8& measurable,
+                                              const Excess& e, const NoiseFloor& nf, const Skirt& sk,
+                                              const SkirtParams& sp, double camera_height);
+
 // Standard uncertainties (m^3) of the volume, by component, and the
 // expanded uncertainty U = 2 sqrt(sum u^2) (GUM, k = 2).
 struct Uncertainty {
