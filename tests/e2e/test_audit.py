@@ -55,6 +55,7 @@ def test_a_tampered_trail_latches_audit_trail_broken_and_the_counter_holds(tmp_p
     assert cli("box", "confirm", "--port", lk.host_path).returncode == 0
     before = identify(lk.host_path)
     assert before["sealed"] == 1 and before["audit_trail_broken"] == 0
+    assert (data / "events.log.key").stat().st_mode & 0o777 == 0o600  # the device key, never readable by others
     assert d.stop() == 0
     tamper(data)
 

@@ -22,12 +22,13 @@ std::optional<std::string> read_file(const std::string& path) {
   return s.str();
 }
 
-void durable_write(const std::string& path, std::string_view bytes) {
+void durable_write(const std::string& path, std::string_view bytes, unsigned mode) {
   auto fail = [&](const std::string& what) {
     throw ServiceError(Err::k_store_failed, what + " " + path + ": " + std::strerror(errno));
   };
   const std::string tmp = path + ".new";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  ::unlink(tmp.c_str());  // a leftover keeps its own mode: O_CREAT sets it only on a new file
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, static_cast<mode_t>(mode));
   if (fd < 0) fail("cannot create");
   std::size_t done = 0;
   while (done < bytes.size()) {

@@ -6,8 +6,6 @@
 #include <filesystem>
 #include <limits>
 
-#include <sys/stat.h>
-
 #include "service_port/settings_keeper.hpp"
 #include "sw/service/files.hpp"
 #include "sw/service/sha256.hpp"
@@ -50,8 +48,7 @@ void SettingsKeeper::open_trail() {
     key_ = *key;
   } else {
     key_ = service::random_bytes(kKeyBytes);
-    service::durable_write(key_path(), key_);
-    ::chmod(key_path().c_str(), 0600);
+    service::durable_write(key_path(), key_, 0600);
   }
   anchor_ = a.value_or(service::AuditAnchor{});
   const bool log_exists = fs::exists(c_.log_path);
