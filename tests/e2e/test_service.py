@@ -372,6 +372,22 @@ def test_a_tare_taken_over_modbus_is_stored_and_survives_a_restart_even_sealed(s
     assert log.returncode == 0 and " tare [modbus]" in log.stdout, log.stdout
 
 
+def test_a_rollback_brings_back_the_tare_of_the_set_it_returns_to(scene, tmp_path, link, box):
+    lk = link()
+    d = box(lk, data_dir=tmp_path / "box")  # unsealed; the configuration's tare pair (the empty floor)
+    with ModbusBox("127.0.0.1", d.port) as mb:
+        full = measure_once(mb, 0)
+        assert full["volume_m3"] > 0.002
+        mb.write("command", 2)  # the load itself as the tare: the next measurement finds nothing
+        wait_for(mb, lambda v: not v["status"] & 1 and not v["fault_code"])
+        zero = measure_once(mb, full["seq"])
+        assert abs(zero["volume_m3"]) < 0.05 * full["volume_m3"], zero["volume_m3"]
+        # back to the set before the tare: the measurer drops the stored tare for the set's own
+        assert cli("box", "rollback", "--port", lk.host_path).returncode == 0
+        again = measure_once(mb, zero["seq"])
+    assert again["volume_m3"] == pytest.approx(full["volume_m3"], rel=0.01), (again["volume_m3"], full["volume_m3"])
+
+
 def test_the_region_of_interest_limits_what_is_measured(scene, tmp_path, link, box):
     lk = link()
     d = box(lk)

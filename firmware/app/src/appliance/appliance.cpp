@@ -93,16 +93,24 @@ int Appliance::open_ports() {
   return 0;
 }
 
-// The stored tare of the set in force; else, for replay and demos, the
-// tare pair named in the configuration (taken anew at every start, never
-// stored).
 void Appliance::build_measurer() {
   measurer_ = std::make_unique<Measurer>(calibration_of(set_), pool_, measurer_settings_of(set_));
+  load_tare();
+}
+
+// The stored tare of the set in force; else, for replay and demos, the
+// tare pair named in the configuration (taken anew at every start, never
+// stored). A measurer that holds a tare the set does not name (a rollback
+// to a set before it) drops it.
+void Appliance::load_tare() {
+  measurer_->clear_tare();
+  tare_sha_.clear();
   std::string why;
   if (auto t = keeper_.load_tare(&why)) {
     try {
       measurer_->set_tare_map(std::move(*t));
-      log_measure_->info("stored tare {}... in force", set_.s(service::key::kTareSha256).substr(0, 16));
+      tare_sha_ = set_.s(service::key::kTareSha256);
+      log_measure_->info("stored tare {}... in force", tare_sha_.substr(0, 16));
     } catch (const core::Error& e) {
       log_measure_->warn("stored tare refused: {}", e.what());
     }
@@ -133,6 +141,9 @@ void Appliance::apply_pending() {
   if (rebuild) {
     build_measurer();
     log_measure_->info("parameter set '{}' in force: measurer rebuilt", set_.id);
+  } else if (set_.s(service::key::kTareSha256) != tare_sha_) {
+    load_tare();  // another tare named (a rollback), not the one just stored
+    log_measure_->info("parameter set '{}' in force: its tare loaded", set_.id);
   } else {
     note_range();
     log_measure_->info("parameter set '{}' in force", set_.id);

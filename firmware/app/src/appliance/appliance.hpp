@@ -81,6 +81,9 @@ class Appliance : public ApplianceHooks {
   void publish_status();
   void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* counter);
   void cycle(bool take_tare);
+  // The tare the set in force names, into the measurer: its stored map, or
+  // for replay and demos the configuration's tare pair.
+  void load_tare();
   void tare_cycle(CaptureOutcome& o);
   void measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time_point t_capture);
   void clear_faults();
@@ -124,6 +127,7 @@ class Appliance : public ApplianceHooks {
   std::shared_ptr<spdlog::logger> log_app_ = module_logger("app"), log_capture_ = module_logger("capture"),
                                   log_measure_ = module_logger("measure"), log_modbus_ = module_logger("modbus");
   int material_ = 1;
+  std::string tare_sha_;           // loop: the stored tare the measurer holds ("": none stored)
   double working_m3_ = 0;          // loop: the working volume of the tare in force
   double zero_range_m3_ = 0;       // under mu_: +- this about the tare in force; 0 with no tare
   std::optional<double> view_m3_;  // under mu_: the volume at the last measurement against the tare in force

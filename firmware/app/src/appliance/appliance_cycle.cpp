@@ -1,6 +1,8 @@
 // The measuring cycle (loop thread): capture, then a tare or a measurement,
 // its faults counted, its figures published; the previous good result
 // stays in force when a cycle fails.
+#include "param_schema_decl.hpp"
+
 #include "appliance/appliance.hpp"
 #include "appliance/params_apply.hpp"
 #include "sw/core/error.hpp"
@@ -87,7 +89,8 @@ void Appliance::tare_cycle(CaptureOutcome& o) {
   pub_.status = static_cast<std::uint16_t>(pub_.status & ~kCycleBits);
   pub_.fault_code = 0;
   try {
-    keeper_.store_tare(measurer_->tare(), "modbus", figures);
+    tare_sha_.clear();  // until stored
+    tare_sha_ = keeper_.store_tare(measurer_->tare(), "modbus", figures).s(service::key::kTareSha256);
     log_measure_->info("tare taken and stored");
   } catch (const std::exception& e) {
     log_measure_->warn("tare taken but not stored (lost at the next restart): {}", e.what());

@@ -96,7 +96,9 @@ ApplianceHooks::TareReport Appliance::take_tare(int count) {
       throw service::ServiceError(service::Err::k_zero_out_of_range, why);
     measurer_->adopt_tare(std::move(c));
     note_tare();
+    tare_sha_.clear();  // until stored
     const service::ParamSet set = keeper_.store_tare(measurer_->tare(), "service", figures);
+    tare_sha_ = set.s(service::key::kTareSha256);
     log_measure_->info("tare from {} captures: camera {:.4f} m above the reference, tilt {:.2f} deg, coverage {:.1f} %",
                        count, s.camera_height_m, s.tilt_deg, 100 * s.coverage);
     return TareReport{set.id, s.camera_height_m, s.tilt_deg, s.coverage, count};

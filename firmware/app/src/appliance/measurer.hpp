@@ -70,6 +70,11 @@ class Measurer {
   // propose_tare then adopt_tare.
   void set_tare(const core::Gray8& raw_left, const core::Gray8& raw_right) { adopt_tare(propose_tare(raw_left, raw_right)); }
   [[nodiscard]] bool has_tare() const { return !tare_.empty(); }
+  // No tare in force any more (a set that names none, or another one).
+  void clear_tare() {
+    tare_ = {};
+    tare_left_ = {};
+  }
   [[nodiscard]] const core::Disparity& tare() const { return tare_; }
   // A stored tare (its disparity map); throws core::Error(kSizeMismatch)
   // when it does not fit this calibration's rectified frame.
