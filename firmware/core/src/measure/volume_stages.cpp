@@ -241,31 +241,16 @@ NoiseFloor noise_floor(const Excess& e, const NoiseFloorParams& p) {
 
 namespace {
 
-// `m` dilated by a (2r + 1)^2 square: along the rows, then down the
-// columns, each by a running count.
+// `m` dilated by a (2r + 1)^2 square (past the frame's edge nothing is set):
+// cv::dilate, exact on integers everywhere.
 Gray8 dilated(const Gray8& m, int r) {
   const int W = m.width(), H = m.height();
-  Gray8 along(W, H), out(W, H);
-  for (int y = 0; y < H; ++y) {
-    int n = 0;
-    for (int x = 0; x < std::min(W, r); ++x) n += m.at(x, y) ? 1 : 0;
-    for (int x = 0; x < W; ++x) {
-      if (x + r < W) n += m.at(x + r, y) ? 1 : 0;
-      if (x - r - 1 >= 0) n -= m.at(x - r - 1, y) ? 1 : 0;
-      along.at(x, y) = n > 0;
-    }
-  }
-  std::vector<int> n(static_cast<std::size_t>(W), 0);
-  for (int y = 0; y < std::min(H, r); ++y)
-    for (int x = 0; x < W; ++x) n[static_cast<std::size_t>(x)] += along.at(x, y);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      int& c = n[static_cast<std::size_t>(x)];
-      if (y + r < H) c += along.at(x, y + r);
-      if (y - r - 1 >= 0) c -= along.at(x, y - r - 1);
-      out.at(x, y) = c > 0;
-    }
-  return out;
+  cv::Mat in(H, W, CV_8U), out;
+  for (int y = 0; y < H; ++y) std::copy_n(m.row(y), W, in.ptr<std::uint8_t>(y));
+  cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
+  Gray8 d(W, H, PlaneInit::kPixelsWritten);
+  for (int y = 0; y < H; ++y) std::copy_n(out.ptr<std::uint8_t>(y), W, d.row(y));
+  return d;
 }
 
 }  // namespace
