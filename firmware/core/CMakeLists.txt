@@ -48,9 +48,15 @@ target_link_libraries(sw_core
 # their fixed-length forms): the box's Cortex-A76 (and the A72 before it)
 # has none, the ARM servers that have one run NEON as well, and the two
 # that were compiled took half of the aarch64 build's time in the sweep
-# files.
+# files. Highway 1.1 and later add NEON_BF16 (Armv8.6 bf16 and dot
+# products): neither Cortex-A76 nor A72 has them, so it is not compiled
+# either, and the box's NEON path is the only aarch64 one.
+set(sw_hwy_disabled "HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128")
+if(HWY_VERSION VERSION_GREATER_EQUAL 1.1)
+  string(APPEND sw_hwy_disabled "|HWY_NEON_BF16")
+endif()
 target_compile_definitions(sw_core PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL
-  "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)")
+  "HWY_DISABLED_TARGETS=(${sw_hwy_disabled})")
 # The slot sweep in two files, so that the two cores of a build share it
 # (at -O3 in one file it was the longest step of the build on both
 # architectures: 162 s of CPU on x86-64 for five targets). Its widths 8 and

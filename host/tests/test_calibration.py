@@ -70,6 +70,19 @@ def rendered():
     return get
 
 
+@pytest.fixture(scope="module")
+def calibrated(rendered):
+    """The calibration of each rendered rig's views, computed once for the tests that read it."""
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            rig, board, views = rendered(name)
+            cache[name] = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+        return cache[name]
+    return get
+
+
 def errors(res, rig):
     """(focal length, principal point, baseline, rotation) errors: relative, px, relative, degrees."""
     e = calibration_errors(res.K1, res.D1, res.K2, res.D2, res.R, res.T, rig)
@@ -77,9 +90,9 @@ def errors(res, rig):
 
 
 @pytest.mark.parametrize("name", ["lab", "wide-k1-0.3", "board-error-1mm"])
-def test_calibration_recovers_the_truth_of_synthetic_rigs(rendered, name):
+def test_calibration_recovers_the_truth_of_synthetic_rigs(rendered, calibrated, name):
     rig, board, views = rendered(name)
-    res = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+    res = calibrated(name)
     assert not res.rejected, [(v.name, v.reason) for v in res.rejected]
     f, pp, b, ang = errors(res, rig)
     print(f"{name}: f {100 * f:.3f} %, principal point {pp:.2f} px, baseline {100 * b:.3f} %, rotation {ang:.4f} deg, "
@@ -121,7 +134,7 @@ def test_detected_corners_are_where_the_rendered_board_put_them(rendered, name, 
     assert rms < bound_px
 
 
-def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rendered):
+def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rendered, calibrated):
     rig, board, views = rendered("lab")
     clean = [View(str(i), l, r) for i, (l, r) in enumerate(views)]
     l0, r0 = views[0]
@@ -138,7 +151,7 @@ def test_corrupted_views_are_rejected_with_their_reason_and_change_nothing(rende
     assert "blurred" in reasons["blurred"]
     f, pp, b, ang = errors(res, rig)
     assert f < F_REL and pp < PP_PX and b < B_REL and ang < ROT_DEG
-    ref = calibrate(board, [View(str(i), l, r) for i, (l, r) in enumerate(views)])
+    ref = calibrated("lab")  # the clean views alone
     assert abs(res.K1[0, 0] - ref.K1[0, 0]) < 1e-6 * ref.K1[0, 0]  # the same views were used
     # a view of the left camera only is used for the left camera's intrinsics, and says so
     one = View("one-camera", l2, np.full_like(l2, 150))

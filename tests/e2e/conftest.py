@@ -31,11 +31,13 @@ def daemon(build_dir: pathlib.Path) -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def aarch64_cmd() -> list[str]:
-    """The aarch64 build of stereoweighd as a command run under qemu (the box's NEON path)."""
-    d = pathlib.Path(os.environ.get("SW_AARCH64_BUILD_DIR", ROOT / "build" / "aarch64"))
+    """The box's build of stereoweighd (aarch64, Debian 13's libraries) as a command run under qemu (the box's
+    NEON path), its libraries taken from the Debian 13 root it was built in (SW_BOX_SYSROOT, tools/trixie)."""
+    d = pathlib.Path(os.environ.get("SW_AARCH64_BUILD_DIR", ROOT / "build" / "box"))
     qemu = shutil.which("qemu-aarch64")
-    if not _binary(d).exists() or not qemu:
+    sysroot = os.environ.get("SW_BOX_SYSROOT", "")
+    if not _binary(d).exists() or not qemu or not pathlib.Path(sysroot, "usr").is_dir():
         if os.environ.get("SW_REQUIRE_BUILD"):
-            pytest.fail(f"no aarch64 stereoweighd in {d} or no qemu-aarch64")
-        pytest.skip("no aarch64 build or qemu-aarch64")
-    return [qemu, "-cpu", "cortex-a76", str(_binary(d))]
+            pytest.fail(f"no aarch64 stereoweighd in {d}, no qemu-aarch64 or no Debian 13 root '{sysroot}'")
+        pytest.skip("no box build, qemu-aarch64 or Debian 13 root (SW_BOX_SYSROOT)")
+    return [qemu, "-L", sysroot, "-cpu", "cortex-a76", str(_binary(d))]

@@ -4,6 +4,7 @@
 // that land exactly on the clamps, for every target this CPU can run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>

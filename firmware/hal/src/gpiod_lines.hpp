@@ -1,13 +1,15 @@
 #pragma once
-// libgpiod v1 backend (Debian 12 ships 1.6). Kept in its own file so that a
-// v2 backend (a changed API) can be added beside it.
+// The libgpiod backend: gpiod_lines_v1.cpp for libgpiod 1.x (Debian 12
+// ships 1.6), gpiod_lines_v2.cpp for 2.x (Debian 13 and Raspberry Pi OS
+// trixie ship 2.2); CMake compiles the one that matches the library found.
 #include <memory>
 #include <string>
 
 #include "sw/hal/lines.hpp"
 
 namespace sw::hal {
-// "gpiochip0:trigger=5/active-low,led=6/active-low,..." (the part after
+// "CHIP:trigger=5/active-low,..." with CHIP a chip's kernel name, label or
+// path, e.g. "gpiochip0:trigger=5/active-low,led=6/active-low,..." (the part after
 // "gpiod:"; the wiring as parse_wiring reads it).
 std::unique_ptr<Lines> make_gpiod_lines(const std::string& spec, std::string& error);
 }  // namespace sw::hal

@@ -13,9 +13,8 @@
 #include <sstream>
 #include <vector>
 
-#if LIBCAMERA_VERSION_MAJOR != 0 || LIBCAMERA_VERSION_MINOR > 0
-#warning "libcamera backend written for the 0.0.x API (Debian 12); check it against this release"
-#endif
+// Built against Debian 12's libcamera 0.0.3 (the laptop) and Debian 13's
+// 0.4 (the box): the calls used here are the same in both.
 
 namespace sw::hal {
 namespace {

@@ -37,7 +37,7 @@ void register_settings_handlers(ServiceServer& srv, SettingsKeeper& k, const Fir
                   {"audit_trail_broken", U{id.audit_trail_broken}}, {"audit_trail_why", id.audit_trail_why}};
   });
   srv.on("get_setting", [&k](const Fields& r) {
-    const std::string& key = service::s(r, "key");
+    const std::string key = service::s(r, "key");
     const service::ParamSet p = k.current();
     const auto* f = service::Schema::get().find(key);
     if (!f) throw ServiceError(Err::k_not_found, "unknown setting '" + key + "'");

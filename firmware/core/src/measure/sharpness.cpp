@@ -26,7 +26,7 @@ Sharpness sharpness(const Gray8& tare_image, const Gray8& load_image, const Gray
   Sharpness s;
   s.pixels = l.pixels;
   const double frame = static_cast<double>(load_image.width()) * load_image.height();
-  s.known = l.pixels >= kMinSharpnessShare * frame && t.gradient > 0 && l.brightness > 0;
+  s.known = static_cast<double>(l.pixels) >= kMinSharpnessShare * frame && t.gradient > 0 && l.brightness > 0;
   if (!s.known) return s;
   s.ratio = (static_cast<double>(l.gradient) / static_cast<double>(l.brightness)) /
             (static_cast<double>(t.gradient) / static_cast<double>(t.brightness));
