@@ -53,3 +53,11 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
            COMMAND qemu-aarch64 -cpu max $<TARGET_FILE:sw_unit_tests> --gtest_filter=SimdTarget.*)
   set_tests_properties(simd_target_on_qemu_max_cpu PROPERTIES LABELS unit)
 endif()
+
+# The virtual-camera test's stand-in for /dev/udmabuf (tests/box/udmabuf_shim.c):
+# libcamera 0.4's virtual cameras need a dma-buf provider, which the test
+# machines' kernel lacks. Built where that libcamera is (the box's build).
+if(LIBCAMERA_FOUND AND LIBCAMERA_VERSION VERSION_GREATER_EQUAL 0.4)
+  add_library(sw_udmabuf_shim SHARED box/udmabuf_shim.c)
+  target_link_libraries(sw_udmabuf_shim PRIVATE ${CMAKE_DL_LIBS})
+endif()

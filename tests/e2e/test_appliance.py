@@ -187,6 +187,25 @@ def test_faults_are_reported_counted_and_cleared_by_themselves(daemon_on, scene,
     assert d.proc.poll() is None
 
 
+def test_a_camera_that_gives_no_frame_five_captures_in_a_row_ends_the_process(daemon_on, scene):
+    """Each capture without a frame is a fault the next capture may clear (above); five in a row end the
+    process with exit code 27, for systemd to start it afresh."""
+    d = daemon_on(period=0.2)
+    with ModbusBox("127.0.0.1", d.port) as box:
+        wait_for(box, lambda v: v["seq"] >= 1)
+        (scene / "faults.json").write_text(json.dumps({"timeout": True}))
+        counts = []
+        while d.proc.poll() is None and len(counts) < 400:
+            try:
+                counts.append(box.read().values["count_camera_timeout"])
+            except Exception:  # the process ended between two reads
+                break
+            time.sleep(0.05)
+    assert d.proc.wait(timeout=20) == 27
+    assert counts and max(counts) <= 5  # not before the fifth
+    assert "no frame in 5 captures in a row" in d.log_path.read_text()
+
+
 def test_watchdog_pings_stop_while_a_measurement_stalls(daemon, scene, tmp_path):
     sock_path = str(tmp_path / "notify.sock")
     s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)

@@ -17,6 +17,13 @@ inline constexpr int kExitStore = 23;       // run: the data directory (paramete
 inline constexpr int kExitService = 24;     // run: the service port could not be opened
 inline constexpr int kExitSealedConfig = 25;  // run: sealed, and the configuration's metrological items changed
 inline constexpr int kExitRs485 = 26;       // run: modbus.rtu.rs485 is set and the serial driver refuses RS-485 mode
+inline constexpr int kExitCamera = 27;      // run: the cameras gave no frame kCameraFaultsToExit captures in a row
+// Captures without a frame in a row after which `run` ends with kExitCamera:
+// the camera backend restarts the cameras after each (the libcamera backend
+// does), so five in a row (25 s at the default 5 s period) is a camera stack
+// that its restarts do not mend; systemd starts the process, and libcamera
+// with it, afresh.
+inline constexpr int kCameraFaultsToExit = 5;
 inline constexpr int kExitReboot = 75;      // run: asked to restart over the service port (systemd restarts it)
 
 // The offline commands (disparity, measure) exit with core's error code.
@@ -45,8 +52,12 @@ inline constexpr ExitCodeDoc kExitCodes[] = {
                         "camera, data directory, event log, seal key) differ from those it was sealed with (each named, and logged)"},
     {kExitRs485, "`run`: `modbus.rtu.rs485` is set and the serial driver refuses RS-485 mode (TIOCSRS485): the "
                  "transceiver's driver enable would never switch"},
+    {kExitCamera, "`run`: the cameras gave no frame 5 captures in a row, each after the camera backend's own restart of "
+                  "them: the process ends and systemd's `Restart=on-failure` starts it (and the camera stack) afresh"},
     {kExitReboot, "`run`: a restart was asked for over the service port (systemd's `Restart=on-failure` starts it again)"},
 };
+
+static_assert(kCameraFaultsToExit == 5, "kExitCodes says 5 captures in a row");
 
 inline void print_exit_codes(std::ostream& out) {
   out << "| code | meaning |\n| --- | --- |\n";

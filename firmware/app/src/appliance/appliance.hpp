@@ -80,6 +80,7 @@ class Appliance : public ApplianceHooks {
   // Loop thread (appliance_cycle.cpp).
   void publish_status();
   void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* counter);
+  void count_camera_fault(bool fault);
   void cycle(bool take_tare);
   // The tare the set in force names, into the measurer: its stored map, or
   // for replay and demos the configuration's tare pair.
@@ -133,6 +134,7 @@ class Appliance : public ApplianceHooks {
   double zero_range_m3_ = 0;       // under mu_: +- this about the tare in force; 0 with no tare
   std::optional<double> view_m3_;  // under mu_: the volume at the last measurement against the tare in force
   int exit_code_ = 0;
+  int camera_faults_in_a_row_ = 0;  // captures without a frame (timeout, line fault) since the last pair
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   std::mutex pic_mu_;
   std::unique_ptr<Pictures> pic_;

@@ -41,9 +41,19 @@ void Appliance::set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* 
   pub_.status = static_cast<std::uint16_t>((pub_.status & ~kCycleBits) | bit | mm::kStatus_fault);
 }
 
+void Appliance::count_camera_fault(bool fault) {
+  camera_faults_in_a_row_ = fault ? camera_faults_in_a_row_ + 1 : 0;
+  if (camera_faults_in_a_row_ < kCameraFaultsToExit) return;
+  log_capture_->error("no frame in {} captures in a row: ending the process for a fresh start", camera_faults_in_a_row_);
+  exit_code_ = kExitCamera;
+  g_stop = true;
+  cv_.notify_all();
+}
+
 void Appliance::cycle(bool take_tare) {
   const auto t_capture = std::chrono::system_clock::now();
   CaptureOutcome o = capture_->capture();
+  count_camera_fault(o.fault == CaptureFault::kTimeout || o.fault == CaptureFault::kLines);
   // Pairs discarded for skew count even when a later retry succeeds.
   pub_.count_sync_skew += static_cast<std::uint32_t>(o.skew_discarded);
   struct FaultRow {
