@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <map>
-#include <stdexcept>
 
 #include "gpiod_lines.hpp"
 
@@ -110,25 +109,9 @@ class GpiodDriver final : public LineDriver {
 
 }  // namespace
 
-std::unique_ptr<Lines> make_gpiod_lines(const std::string& spec, std::string& error) {
-  const auto colon = spec.find(':');
-  if (colon == std::string::npos) {
-    error = "gpiod spec must be CHIP:trigger=N,led=M[,...], got '" + spec + "'";
-    return nullptr;
-  }
-  try {
-    const Wiring w = parse_wiring(spec.substr(colon + 1));
-    const std::string chip_name = spec.substr(0, colon);
-    gpiod_chip* chip = open_chip(chip_name);
-    if (!chip) {
-      error = "gpiod: cannot open " + chip_name + " (no GPIO chip with that name, label or path)";
-      return nullptr;
-    }
-    return std::make_unique<WiredLines>(std::make_unique<GpiodDriver>(chip, "gpiod:" + spec), w);
-  } catch (const std::exception& e) {
-    error = std::string("gpiod: ") + e.what();
-    return nullptr;
-  }
+std::unique_ptr<LineDriver> open_gpiod_driver(const std::string& chip, const std::string& name) {
+  gpiod_chip* c = open_chip(chip);
+  return c ? std::make_unique<GpiodDriver>(c, name) : nullptr;
 }
 
 }  // namespace sw::hal
