@@ -11,6 +11,11 @@ endif()
 
 option(SW_BUILD_TESTS "Build the C++ tests" ON)
 option(SW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# A sealed box measures only from its cameras: the box's firmware refuses the
+# replay camera when sealed. Development builds that the tests drive (the
+# host presets) turn this on to exercise the seal on recorded scenes; the
+# box's build leaves it off, and `stereoweighd --version` says which.
+option(SW_SEALED_REPLAY "a development build: a sealed box may still run on the replay camera" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)

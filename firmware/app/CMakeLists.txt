@@ -55,6 +55,7 @@ add_library(sw_app STATIC
   src/service_port/settings_keeper_trail.cpp
 )
 target_include_directories(sw_app PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(sw_app PUBLIC SW_SEALED_REPLAY=$<BOOL:${SW_SEALED_REPLAY}>)
 add_dependencies(sw_app sw_app_generated)
 target_link_libraries(sw_app PUBLIC sw_core sw_hal sw_service sw_version CLI11::CLI11 nlohmann_json::nlohmann_json
   PkgConfig::MODBUS PkgConfig::SYSTEMD spdlog::spdlog Threads::Threads PRIVATE sw_warnings sw_cold)

@@ -3,6 +3,9 @@ sealed (OIML R 76-1:2006, 4.5.1), refusals logged without flooding the log."""
 
 import json
 import shutil
+import subprocess
+
+import pytest
 
 from stereoweigh import modbus_map as mm
 from stereoweigh.transport.modbus import ModbusBox
@@ -101,3 +104,22 @@ def test_unseal_is_locked_out_after_five_wrong_keys(scene, tmp_path, link, box):
     r = cli("box", "unseal", "--key", KEY, "--port", lk.host_path)  # the right key, too late
     assert r.returncode == 5 and "locked out" in r.stderr, r.stderr
     assert identify(lk.host_path)["sealed"] == 1
+
+
+
+def test_the_box_firmware_refuses_the_replay_camera_when_sealed(scene, tmp_path, link, box, aarch64_cmd):
+    """A development build (the host presets, SW_SEALED_REPLAY) seals a box on recorded scenes; the box's own
+    build (aarch64, Debian 13) refuses to run that sealed box on the replay camera: exit code 25, logged."""
+    lk, data = link(), tmp_path / "box"
+    d = box(lk, key=KEY, data_dir=data)  # sealed at its first start by the configured key
+    assert identify(lk.host_path)["sealed"]
+    assert d.stop() == 0
+    version = subprocess.run([*aarch64_cmd, "--version"], capture_output=True, text=True, check=True).stdout
+    assert "sealed replay: refused" in version
+    with pytest.raises(AssertionError, match="daemon exited"):  # it never listens
+        box(lk, key=KEY, data_dir=data, cmd=aarch64_cmd)
+    refused = [e for e in entries(data) if e["type"] == "config_refused"]
+    assert refused and "replay camera" in refused[-1]["details"], refused
+    code = subprocess.run([*aarch64_cmd, "run", "--config", str(next(tmp_path.glob("run-*.json")))],
+                          capture_output=True, text=True, timeout=120)
+    assert code.returncode == 25 and "replay camera" in code.stdout + code.stderr

@@ -49,7 +49,8 @@ inline constexpr ExitCodeDoc kExitCodes[] = {
     {kExitStore, "`run`: the data directory (parameter store, event log) cannot be used"},
     {kExitService, "`run`: the service port could not be opened"},
     {kExitSealedConfig, "`run`: the box is sealed and the configuration's metrological items (calibration, tare images, "
-                        "camera, data directory, event log, seal key) differ from those it was sealed with (each named, and logged)"},
+                        "camera, data directory, event log, seal key) differ from those it was sealed with (each named, and logged), "
+                        "or its camera is the replay camera (refused by the box's firmware; `--version` says `sealed replay: refused`)"},
     {kExitRs485, "`run`: `modbus.rtu.rs485` is set and the serial driver refuses RS-485 mode (TIOCSRS485): the "
                  "transceiver's driver enable would never switch"},
     {kExitCamera, "`run`: the cameras gave no frame 5 captures in a row, each after the camera backend's own restart of "

@@ -23,6 +23,7 @@ void print_version(std::ostream& out) {
       << "build: " << build::kBuildType << "\n"
       << "arch: " << kArch << "\n"
       << "simd: " << core::simd::active_target() << "\n"
+      << "sealed replay: " << (SW_SEALED_REPLAY ? "allowed (a development build)" : "refused") << "\n"
       << "simd-runnable:";
   for (auto t : core::simd::runnable_targets()) out << ' ' << core::simd::target_name(t);
   out << "\n";

@@ -240,8 +240,18 @@ bool SettingsKeeper::seal(const std::string& source) {
   if (store_.status().state == service::SetState::kTrial)
     throw ServiceError(Err::k_busy, "the set in force ('" + store_.status().set.id +
                                         "') is on trial: confirm or roll it back before sealing");
+  if (const std::string why = replay_refused(); !why.empty()) throw ServiceError(Err::k_bad_request, why + ": not sealed");
   write_seal(true, source);
   return true;
+}
+
+// Why this box may not be sealed with its camera (empty: it may): the replay
+// camera measures recorded images, not the hopper under the box. Allowed in
+// development builds only (SW_SEALED_REPLAY, the host presets).
+std::string SettingsKeeper::replay_refused() const {
+  const auto camera = c_.items.find("camera");
+  if (SW_SEALED_REPLAY || camera == c_.items.end() || !camera->second.starts_with("replay:")) return {};
+  return "the camera is the replay camera, and a sealed box measures only from its cameras";
 }
 
 bool SettingsKeeper::unseal(const std::string& key, const std::string& source) {

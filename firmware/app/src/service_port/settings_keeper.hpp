@@ -133,6 +133,7 @@ class SettingsKeeper {
   void write_anchor();
   void clear_trail(const std::string& source);
   void check_items(bool first, bool was_sealed);
+  [[nodiscard]] std::string replay_refused() const;
   [[nodiscard]] std::string key_path() const;
   [[nodiscard]] std::string anchor_path() const;
   void refused_locked(const std::string& type, const std::string& source, const std::string& details);

@@ -74,6 +74,10 @@ void SettingsKeeper::open_trail() {
   }
   log_.raise_audit_counter(anchor_.audit_counter);
   check_items(!a, was_sealed);
+  if (const std::string replay = replay_refused(); sealed_ && !replay.empty()) {
+    append({"config_refused", "box", "", "", "sealed: " + replay, false});
+    throw SealedConfigError("sealed: " + replay + " (unseal to run on it)");
+  }
   if (first)
     append({"audit_anchor", "box", "", "", "device key made: entries from seq " + std::to_string(anchor_.mac_from) +
                                                " on carry its MAC", false});
