@@ -14,7 +14,9 @@ add_executable(sw_unit_tests
   unit/test_measure.cpp
   unit/test_volume_stages.cpp
   unit/test_zero_change.cpp
+  unit/test_exposure.cpp
   unit/test_sharpness.cpp
+  unit/test_system_health.cpp
   unit/test_pfm_png.cpp
   unit/test_plane.cpp
   unit/test_plane_fit.cpp

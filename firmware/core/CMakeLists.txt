@@ -11,6 +11,7 @@ add_library(sw_core STATIC
   src/measure/volume_stages.cpp
   src/measure/measurable.cpp
   src/measure/zero_change.cpp
+  src/measure/exposure.cpp
   src/measure/sharpness.cpp
   src/image/png_io.cpp
   src/simd/targets.cpp

@@ -6,6 +6,7 @@ add_library(sw_hal STATIC
   src/lines.cpp
   src/replay_camera.cpp
   src/serial_port.cpp
+  src/system_health.cpp
 )
 target_include_directories(sw_hal PUBLIC include)
 target_link_libraries(sw_hal PUBLIC sw_core PRIVATE nlohmann_json::nlohmann_json sw_warnings)

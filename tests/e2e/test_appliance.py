@@ -2,8 +2,11 @@
 read by real Modbus clients (pymodbus, mbpoll) on loopback."""
 
 import contextlib
+import ctypes
 import json
+import math
 import os
+import pathlib
 import re
 import shutil
 import signal
@@ -120,6 +123,26 @@ def test_registers_equal_what_measure_prints(daemon, daemon_on, scene):
     assert v["volume_u_m3"] == f32(ref["volume_u_m3"]) and v["mass_u_kg"] == f32(ref["mass_u_kg"])
     assert ref["valid"] and v["inconsistency"] == 0
     assert v["status"] & (1 << mm.STATUS_BITS["valid"]) and v["fault_code"] == 0
+    # the field's health beside it: the pair's exposure as measure reads it, the board as the kernel says
+    assert v["saturated_fraction"] == f32(ref["view"]["saturated_fraction"])
+    assert v["dark_fraction"] == f32(ref["view"]["dark_fraction"])
+    assert bool(v["status"] & (1 << mm.STATUS_BITS["clock_unsynced"])) == (not clock_synchronised())
+    zone = pathlib.Path("/sys/class/thermal/thermal_zone0/temp")
+    if zone.exists():
+        assert abs(v["soc_temp_c"] - int(zone.read_text()) / 1000) < 10
+    else:
+        assert math.isnan(v["soc_temp_c"])
+
+
+def clock_synchronised():
+    """The kernel's word, as adjtimex(2) gives it: neither TIME_ERROR nor STA_UNSYNC."""
+    class Timex(ctypes.Structure):
+        _fields_ = [("modes", ctypes.c_uint), ("offset", ctypes.c_long), ("freq", ctypes.c_long),
+                    ("maxerror", ctypes.c_long), ("esterror", ctypes.c_long), ("status", ctypes.c_int),
+                    ("rest", ctypes.c_long * 40)]
+    t = Timex()
+    state = ctypes.CDLL(None).adjtimex(ctypes.byref(t))
+    return state != 5 and not t.status & 0x40  # TIME_ERROR, STA_UNSYNC
 
 
 @pytest.fixture(params=["x86_64", "aarch64"])

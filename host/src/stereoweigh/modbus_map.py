@@ -1,7 +1,7 @@
 """Generated from firmware/app/modbus/register_map.json by tools/gen/modbus_map.py; do not edit."""
 
-MAP_VERSION = 5
-INPUT_REGISTERS = 68
+MAP_VERSION = 6
+INPUT_REGISTERS = 76
 HOLDING_REGISTERS = 3
 
 # name: (address, type, words)
@@ -37,6 +37,10 @@ INPUT = {
     'inconsistency': (63, 'u16', 1),
     'count_inconsistent': (64, 'u32', 2),
     'sharpness': (66, 'f32', 2),
+    'saturated_fraction': (68, 'f32', 2),
+    'dark_fraction': (70, 'f32', 2),
+    'soc_temp_c': (72, 'f32', 2),
+    'throttled': (74, 'u32', 2),
 }
 HOLDING = {
     'command': (0, 'u16', 1),
@@ -58,6 +62,7 @@ STATUS_BITS = {
     'inconsistent': 11,
     'audit_trail_broken': 12,
     'window_dirty': 13,
+    'clock_unsynced': 14,
 }
 FAULTS = {
     0: 'none',

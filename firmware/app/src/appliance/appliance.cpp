@@ -15,7 +15,9 @@ namespace sw::app {
 Appliance::Appliance(const Config& c)
     : c_(c), pool_(c.threads), wd_(static_cast<std::int64_t>(c.watchdog_stall_s * 1e9)),
       keeper_({c.data_dir, c.event_log, c.service_seal_key_sha256, metrological_items(c), c.watchdog_stall_s}) {
-  pub_.sharpness = std::numeric_limits<float>::quiet_NaN();  // nothing measured yet
+  pub_.sharpness = pub_.saturated_fraction = pub_.dark_fraction = pub_.soc_temp_c =
+      std::numeric_limits<float>::quiet_NaN();  // nothing measured yet
+  pub_.throttled = 0xFFFFFFFFu;
 }
 
 int Appliance::fail(int code, const std::string& why) {

@@ -81,6 +81,7 @@ class Appliance : public ApplianceHooks {
   void publish_status();
   void set_fault(std::uint16_t code, std::uint16_t bit, std::uint32_t* counter);
   void count_camera_fault(bool fault);
+  void publish_health(const Measurement& m);
   void cycle(bool take_tare);
   // The tare the set in force names, into the measurer: its stored map, or
   // for replay and demos the configuration's tare pair.

@@ -8,6 +8,7 @@
 #include "appliance/appliance.hpp"
 #include "appliance/params_apply.hpp"
 #include "sw/core/error.hpp"
+#include "sw/hal/system_health.hpp"
 
 namespace sw::app {
 namespace mm = modbus_map;
@@ -109,6 +110,24 @@ void Appliance::tare_cycle(CaptureOutcome& o) {
   }
 }
 
+// The field's health beside the result: the view's sharpness, the pair's
+// exposure, the board's temperature and throttling, the clock.
+void Appliance::publish_health(const Measurement& m) {
+  constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+  const auto bit = [this](std::uint16_t b, bool on) {
+    pub_.status = static_cast<std::uint16_t>(on ? pub_.status | b : pub_.status & ~b);
+  };
+  pub_.sharpness = m.view.known ? static_cast<float>(m.view.ratio) : kUnknown;
+  bit(mm::kStatus_window_dirty, m.view.dirty);
+  if (m.view.dirty) log_measure_->warn("window dirty: the view's sharpness is {:.2f} of the tare's", m.view.ratio);
+  pub_.saturated_fraction = static_cast<float>(m.exposure.saturated);
+  pub_.dark_fraction = static_cast<float>(m.exposure.dark);
+  const hal::SystemHealth h = hal::read_system_health();
+  pub_.soc_temp_c = h.soc_temp_c ? static_cast<float>(*h.soc_temp_c) : kUnknown;
+  pub_.throttled = h.throttled.value_or(0xFFFFFFFFu);
+  bit(mm::kStatus_clock_unsynced, !h.clock_synchronised.value_or(true));
+}
+
 void Appliance::measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time_point t_capture) {
   const core::Material material = material_of(set_, material_);
   Measurement m = measurer_->measure(o.pair.left.image, o.pair.right.image, material);
@@ -124,10 +143,7 @@ void Appliance::measure_cycle(CaptureOutcome& o, std::chrono::system_clock::time
   pub_.volume_u_m3 = static_cast<float>(m.volume.volume_u_m3);
   pub_.mass_u_kg = static_cast<float>(m.volume.volume_u_m3 * material.density_kg_m3);
   pub_.inconsistency = static_cast<std::uint16_t>(m.volume.inconsistent);
-  pub_.sharpness = m.view.known ? static_cast<float>(m.view.ratio) : std::numeric_limits<float>::quiet_NaN();
-  pub_.status = static_cast<std::uint16_t>(m.view.dirty ? pub_.status | mm::kStatus_window_dirty
-                                                        : pub_.status & ~mm::kStatus_window_dirty);
-  if (m.view.dirty) log_measure_->warn("window dirty: the view's sharpness is {:.2f} of the tare's", m.view.ratio);
+  publish_health(m);
   {
     std::lock_guard lk(mu_);
     view_m3_ = m.volume.volume_m3;  // what command 2 is judged by while sealed

@@ -189,6 +189,7 @@ core::Gray8 Measurer::unchanged_view(const core::MeasureResult& v) {
 Measurement Measurer::measure(const core::Gray8& l, const core::Gray8& r, const core::Material& material) {
   Measurement m;
   auto t0 = Clock::now();
+  m.exposure = core::worse(core::exposure(l), core::exposure(r));
   const core::Disparity d = disparity(l, r, &m.rect_left, &m.rect_right, &m.load_match);
   m.times.emplace_back("disparity", ms(t0));
   t0 = Clock::now();

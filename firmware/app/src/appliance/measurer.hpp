@@ -11,6 +11,7 @@
 #include "sw/core/geometry/rectification.hpp"
 #include "sw/core/measure/materials.hpp"
 #include "sw/core/measure/measurable.hpp"
+#include "sw/core/measure/exposure.hpp"
 #include "sw/core/measure/sharpness.hpp"
 #include "sw/core/measure/survey.hpp"
 #include "sw/core/measure/volume.hpp"
@@ -27,6 +28,7 @@ struct Measurement {
   core::MatchResult load_match;          // for diagnostics
   core::Gray8 rect_left, rect_right;     // rectified load pair
   core::Sharpness view;                  // against the tare's image (unknown without one)
+  core::Exposure exposure;               // of the captured pair, the worse camera's
   core::StageTimes times;
 };
 

@@ -149,7 +149,8 @@ nlohmann::ordered_json result_json(const Measurement& meas, const core::Material
   j["unmeasured_area_m2"] = m.unmeasured_area_m2;
   j["unmeasured_changed"] = m.unmeasured_changed;
   j["view"] = {{"sharpness", meas.view.known ? nlohmann::ordered_json(meas.view.ratio) : nlohmann::ordered_json()},
-               {"sharpness_pixels", meas.view.pixels}, {"window_dirty", meas.view.dirty}};
+               {"sharpness_pixels", meas.view.pixels}, {"window_dirty", meas.view.dirty},
+               {"saturated_fraction", meas.exposure.saturated}, {"dark_fraction", meas.exposure.dark}};
   j["noise_floor"] = {{"offset_px", m.noise.offset_px}, {"sigma_px", m.noise.sigma_px},
                       {"sigma_raw_px", m.noise.sigma_raw_px}, {"empty_fraction", m.noise.empty_fraction},
                       {"below_fraction", m.noise.below_fraction}};

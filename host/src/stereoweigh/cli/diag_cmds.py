@@ -44,6 +44,23 @@ def diag_status(modbus, port, baud, trigger, as_json):
     click.echo(f"status: {', '.join(snap.status_names()) or '-'}; fault: {mm.FAULTS.get(v['fault_code'])}")
     counts = {k[6:]: v[k] for k in v if k.startswith("count_")}
     click.echo("fault counters: " + ", ".join(f"{k} {n}" for k, n in counts.items()))
+    click.echo("health: " + _health(v))
+
+
+def _health(v):
+    """The field's health figures of the last measurement, in one line ('?' where the box does not know)."""
+    def num(x, fmt):
+        return "?" if x != x else format(x, fmt)  # NaN: unknown
+    throttled = "?" if v["throttled"] == 0xFFFFFFFF else f"0x{v['throttled']:x}"
+    clock = "not synchronised" if v["status"] & (1 << mm_bit("clock_unsynced")) else "synchronised"
+    return (f"sharpness {num(v['sharpness'], '.3f')}, saturated {num(100 * v['saturated_fraction'], '.2f')} %, "
+            f"dark {num(100 * v['dark_fraction'], '.2f')} %, SoC {num(v['soc_temp_c'], '.1f')} C, "
+            f"throttled {throttled}, clock {clock}")
+
+
+def mm_bit(name):
+    from .. import modbus_map as mm
+    return mm.STATUS_BITS[name]
 
 
 def _status_over_service(port, baud, trigger, as_json):
