@@ -225,7 +225,7 @@ def test_a_camera_that_gives_no_frame_five_captures_in_a_row_ends_the_process(da
                 break
             time.sleep(0.05)
     assert d.proc.wait(timeout=20) == 27
-    assert counts and max(counts) <= 5  # not before the fifth
+    assert counts and 4 <= max(counts) <= 5  # counted until the fifth, which ends it
     assert "no frame in 5 captures in a row" in d.log_path.read_text()
 
 

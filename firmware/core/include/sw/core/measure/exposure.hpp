@@ -9,9 +9,11 @@ namespace sw::core {
 
 // 8-bit full scale: a clipped pixel reads 255 and has lost its texture.
 inline constexpr int kSaturatedLevel = 255;
-// At or below 8 grey levels (3 % of full scale) the IMX296's read noise
-// (about 2 grey levels at 8 bits, unity gain) is a quarter of the signal and
-// the census bits of a weakly lit surface are noise.
+// At or below 8 grey levels (3 % of full scale): the renderer's sensor noise
+// (sim/scene.py: variance 1 + 0.05 I grey levels squared, 1.2 levels at 8)
+// is a seventh of the signal or more there, and the census bits of a weakly
+// lit surface's texture are mostly noise. The IMX296's own noise is not
+// measured here.
 inline constexpr int kDarkLevel = 8;
 
 struct Exposure {
